@@ -1,0 +1,501 @@
+"""Wire protocol v1: the messages, their encoding and one typed decoder per socket.
+
+This module *is* the public contract of DESIGN §6 (``docs/protocol.md`` explains
+it for implementers in other languages; ``schemas/`` holds a JSON Schema per
+message and golden msgpack vectors).
+
+Data socket (PUB): two-frame messages ``[topic, payload]`` with topic
+``"<stream>/<channel>"``, channel ``frame`` (``Frame``), ``event`` (``Hello``,
+``UtteranceMsg``, ``End``, ``Heartbeat``) or ``audio`` (``Audio``).
+Control socket (REP): single-frame requests (``Say``, ``PhonemesReq``,
+``Cancel``, ``Status``, ``Ping``) and untagged ``{"ok": ...}`` replies.
+
+Encoding: msgpack maps, ``type`` (or ``op``) first, ``v`` second, then the
+fields in declaration order; shortest integers; floats as float64; unset
+optional fields absent. Decoding accepts any key order, float32 or float64 and
+ignores unknown keys; anything else invalid raises ``DecodeError`` naming the
+field (``$.fap``, ``$.tongue[3]`` ...).
+
+>>> enc = Encoder()
+>>> f = make_frame(stream="s", utt=1, seq=0, t_ns=0, pts_ns=5, wall_ns=6, fap={3: 120})
+>>> FRAME_DECODER.decode(enc.encode(f)).fap_values()[2]
+120
+
+Next: ``fapstream.transport`` (sockets), ``fapstream.log`` (``.faplog`` files).
+"""
+from __future__ import annotations
+
+import math
+import re
+from typing import Annotated, Any, Iterable, Literal, Mapping, Union
+
+import msgspec
+import numpy as np
+
+from .errors import DecodeError
+from .fap import N_FAPS
+
+__all__ = [
+    "PROTOCOL_VERSION", "MAX_DATA_MESSAGE", "MAX_CONTROL_MESSAGE", "MAX_CONTROL_REQUEST",
+    "MAX_AUDIO_PCM", "STREAM_RE", "CHANNELS", "FAP_BYTES", "MASK_BYTES",
+    "Segment", "Frame", "Hello", "UtteranceMsg", "End", "Heartbeat", "Audio",
+    "Say", "PhonemesReq", "AudioIn", "Cancel", "Status", "Ping",
+    "OkSay", "OkStatus", "OkPing", "OkCancel", "ErrorReply",
+    "Event", "DataMessage", "Request",
+    "Encoder", "Decoder", "FRAME_DECODER", "EVENT_DECODER", "AUDIO_DECODER", "DATA_DECODER",
+    "REQUEST_DECODER", "topic", "split_topic", "channel_of", "decoder_for_topic",
+    "make_frame", "pack_fap", "pack_mask", "unpack_mask", "to_builtins",
+]
+
+PROTOCOL_VERSION = 1
+MAX_DATA_MESSAGE = 64 * 1024          # every data payload ≤ 64 KiB
+MAX_CONTROL_MESSAGE = 16 * 1024 * 1024  # ZMQ_MAXMSGSIZE on the REP socket
+MAX_CONTROL_REQUEST = 4 * 1024 * 1024   # larger requests get an error reply
+MAX_AUDIO_PCM = MAX_DATA_MESSAGE - 512  # room for the audio message's other fields
+FAP_BYTES = 4 * N_FAPS                 # 68 little-endian int32
+MASK_BYTES = 9                         # 72 bits, FAP i -> bit (i-1) % 8 of byte (i-1) // 8
+STREAM_RE = re.compile(r"[A-Za-z0-9_.-]{1,64}")
+CHANNELS = ("frame", "event", "audio")
+
+# -- field types -------------------------------------------------------------------
+U64 = Annotated[int, msgspec.Meta(ge=0)]  # msgpack ints stop at 2**64 - 1 anyway
+I64 = int  # msgspec decodes into int64 or uint64; bounds checked by the encoder
+StreamName = Annotated[str, msgspec.Meta(pattern=r"^[A-Za-z0-9_.-]{1,64}$")]
+Version = Literal[1]
+FapBin = Annotated[bytes, msgspec.Meta(min_length=FAP_BYTES, max_length=FAP_BYTES)]
+MaskBin = Annotated[bytes, msgspec.Meta(min_length=MASK_BYTES, max_length=MASK_BYTES)]
+NameList = Annotated[list[Annotated[str, msgspec.Meta(min_length=1, max_length=64)]],
+                     msgspec.Meta(max_length=64)]
+FloatList = Annotated[list[float], msgspec.Meta(max_length=64)]
+Lang = Annotated[str, msgspec.Meta(pattern=r"^[a-z]{2,3}(-[A-Za-z0-9]{1,8})?$")]
+Phone = Annotated[str, msgspec.Meta(min_length=1, max_length=8)]
+MAX_SEGMENTS = 1000
+MAX_TEXT = 8192
+
+
+def _finite(name: str, values: Iterable[float]) -> None:
+    for i, x in enumerate(values):
+        if not math.isfinite(x):
+            raise ValueError(f"$.{name}[{i}]: {x} is not finite")
+
+
+class Segment(msgspec.Struct, frozen=True, forbid_unknown_fields=False):
+    """One phone with its timing: ``{"phone", "start_ns", "dur_ns"}`` (media time)."""
+
+    phone: Phone
+    start_ns: Annotated[int, msgspec.Meta(ge=0, le=2**63 - 1)]
+    dur_ns: Annotated[int, msgspec.Meta(ge=0, le=2**63 - 1)]
+
+    @property
+    def end_ns(self) -> int:
+        return self.start_ns + self.dur_ns
+
+
+_TAGGED = dict(tag_field="type", frozen=True)
+
+
+class Frame(msgspec.Struct, tag="frame", **_TAGGED):
+    """One animation frame (channel ``frame``).
+
+    ``fap``: 68 LE int32, slot *i* = FAP *i*+1 (slots 0-1 always 0); ``mask``: 9
+    bytes, bit set = FAP driven by this producer (bits for FAP 1/2 say whether
+    ``viseme``/``expression`` are valid). ``tongue``/``artic`` are named in
+    ``Hello.tongue_names``/``artic_names``.
+    """
+
+    v: Version
+    stream: StreamName
+    utt: U64
+    seq: U64
+    t_ns: U64
+    pts_ns: U64
+    wall_ns: I64
+    fap: FapBin
+    mask: MaskBin
+    viseme: Annotated[list[Annotated[int, msgspec.Meta(ge=0, le=63)]],
+                      msgspec.Meta(min_length=3, max_length=3)]
+    expression: Annotated[list[Annotated[int, msgspec.Meta(ge=0, le=63)]],
+                          msgspec.Meta(min_length=4, max_length=4)]
+    tongue: FloatList
+    artic: FloatList | msgspec.UnsetType = msgspec.UNSET
+    phone: Phone | msgspec.UnsetType = msgspec.UNSET
+
+    def __post_init__(self) -> None:
+        if self.fap[:8] != b"\0" * 8:
+            raise ValueError("fap slots 0-1 (FAP 1-2) must be 0; FAP 1/2 travel in viseme/expression")
+        if self.mask[8] & 0xF0:
+            raise ValueError("mask bits 69-72 must be 0")
+        if self.viseme[0] > 14 or self.viseme[1] > 14:
+            raise ValueError(f"viseme selects must be 0..14, got {self.viseme[:2]}")
+        if self.expression[0] > 6 or self.expression[2] > 6:
+            raise ValueError(f"expression selects must be 0..6, got "
+                             f"{[self.expression[0], self.expression[2]]}")
+        _finite("tongue", self.tongue)
+        if self.artic is not msgspec.UNSET:
+            _finite("artic", self.artic)
+
+    # -- convenience views (numpy) --
+    def fap_values(self) -> np.ndarray:
+        """The 68 FAP values as a read-only ``int32`` array (index = FAP number - 1)."""
+        return np.frombuffer(self.fap, dtype="<i4")
+
+    def driven(self) -> np.ndarray:
+        """Boolean array of 68: ``driven()[n-1]`` is True when FAP *n* is driven."""
+        return unpack_mask(self.mask)
+
+
+class Hello(msgspec.Struct, tag="hello", **_TAGGED):
+    """Stream header (channel ``event``): sent on start and every second."""
+
+    v: Version
+    stream: StreamName
+    session: U64
+    fps: Annotated[float, msgspec.Meta(gt=0, le=1000)]
+    clock: Literal["monotonic"]
+    lead_ns: Annotated[int, msgspec.Meta(ge=0, le=60 * 10**9)]
+    tongue_names: NameList
+    artic_names: NameList
+    pts_ns: U64
+    wall_ns: I64
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.fps):
+            raise ValueError(f"$.fps: {self.fps} is not finite")
+
+
+class UtteranceMsg(msgspec.Struct, tag="utterance", **_TAGGED):
+    """An utterance starts (channel ``event``): its text and phone segments."""
+
+    v: Version
+    stream: StreamName
+    utt: U64
+    lang: Lang
+    text: Annotated[str, msgspec.Meta(max_length=MAX_TEXT)] | None
+    segments: Annotated[list[Segment], msgspec.Meta(max_length=MAX_SEGMENTS)]
+    start_pts_ns: U64
+
+
+class End(msgspec.Struct, tag="end", **_TAGGED):
+    """An utterance ended (channel ``event``)."""
+
+    v: Version
+    stream: StreamName
+    utt: U64
+    reason: Literal["done", "cancelled", "error"]
+    pts_ns: U64
+
+
+class Heartbeat(msgspec.Struct, tag="heartbeat", **_TAGGED):
+    """Liveness (channel ``event``), every 250 ms at all times."""
+
+    v: Version
+    stream: StreamName
+    pts_ns: U64
+    wall_ns: I64
+
+
+class Audio(msgspec.Struct, tag="audio", **_TAGGED):
+    """A chunk of the utterance's audio (channel ``audio``), interleaved s16le PCM."""
+
+    v: Version
+    stream: StreamName
+    utt: U64
+    seq: U64
+    t_ns: U64
+    pts_ns: U64
+    rate: Annotated[int, msgspec.Meta(ge=1000, le=384000)]
+    channels: Annotated[int, msgspec.Meta(ge=1, le=8)]
+    format: Literal["s16le"]
+    pcm: Annotated[bytes, msgspec.Meta(max_length=MAX_AUDIO_PCM)]
+
+    def __post_init__(self) -> None:
+        if len(self.pcm) % (2 * self.channels):
+            raise ValueError(f"pcm length {len(self.pcm)} is not a whole number of "
+                             f"{self.channels}-channel s16le samples")
+
+
+Event = Union[Hello, UtteranceMsg, End, Heartbeat]
+DataMessage = Union[Frame, Hello, UtteranceMsg, End, Heartbeat, Audio]
+
+# -- control -----------------------------------------------------------------------
+_OP = dict(tag_field="op", frozen=True)
+Rate = Annotated[float, msgspec.Meta(ge=0.5, le=2.0)]
+
+
+class Say(msgspec.Struct, tag="say", **_OP):
+    v: Version
+    text: Annotated[str, msgspec.Meta(min_length=1, max_length=MAX_TEXT)]
+    lang: Lang
+    rate: Rate | msgspec.UnsetType = msgspec.UNSET
+    voice: Annotated[str, msgspec.Meta(max_length=64)] | msgspec.UnsetType = msgspec.UNSET
+    interrupt: bool | msgspec.UnsetType = msgspec.UNSET
+
+
+class AudioIn(msgspec.Struct, frozen=True):
+    """Audio attached to a ``phonemes`` request (any length; split into chunks on send)."""
+
+    rate: Annotated[int, msgspec.Meta(ge=1000, le=384000)]
+    channels: Annotated[int, msgspec.Meta(ge=1, le=8)]
+    format: Literal["s16le"]
+    pcm: bytes
+
+    def __post_init__(self) -> None:
+        if len(self.pcm) % (2 * self.channels):
+            raise ValueError(f"pcm length {len(self.pcm)} is not a whole number of "
+                             f"{self.channels}-channel s16le samples")
+
+
+class PhonemesReq(msgspec.Struct, tag="phonemes", **_OP):
+    """Bring-your-own timing: segments (and optionally audio) from a TTS, aligner or signer."""
+
+    v: Version
+    lang: Lang
+    segments: Annotated[list[Segment], msgspec.Meta(min_length=1, max_length=MAX_SEGMENTS)]
+    audio: AudioIn | msgspec.UnsetType = msgspec.UNSET
+    interrupt: bool | msgspec.UnsetType = msgspec.UNSET
+
+
+class Cancel(msgspec.Struct, tag="cancel", **_OP):
+    v: Version
+    utt: U64 | msgspec.UnsetType = msgspec.UNSET
+
+
+class Status(msgspec.Struct, tag="status", **_OP):
+    v: Version
+
+
+class Ping(msgspec.Struct, tag="ping", **_OP):
+    v: Version
+
+
+Request = Union[Say, PhonemesReq, Cancel, Status, Ping]
+
+
+class OkSay(msgspec.Struct, frozen=True):
+    """Reply to ``say``/``phonemes``: the new utterance id and its (estimated) start."""
+
+    ok: Literal[True]
+    utt: U64
+    start_pts_ns: U64
+
+
+class OkStatus(msgspec.Struct, frozen=True):
+    ok: Literal[True]
+    state: Literal["idle", "speaking"]
+    utt: U64 | None
+    queue: list[U64]
+    dropped: U64
+
+
+class OkPing(msgspec.Struct, frozen=True):
+    ok: Literal[True]
+    wall_ns: I64
+
+
+class OkCancel(msgspec.Struct, frozen=True):
+    ok: Literal[True]
+    utt: U64 | None  # the utterance cancelled, None when nothing matched
+
+
+class ErrorReply(msgspec.Struct, frozen=True):
+    ok: Literal[False]
+    error: str
+
+
+# -- encoder / decoders --------------------------------------------------------------
+
+
+class Encoder:
+    """msgpack encoder for every message type; build one per socket and reuse it."""
+
+    __slots__ = ("_enc",)
+
+    def __init__(self) -> None:
+        self._enc = msgspec.msgpack.Encoder()
+
+    def encode(self, msg: Any) -> bytes:
+        return self._enc.encode(msg)
+
+    def encode_into(self, msg: Any, buffer: bytearray, offset: int = 0) -> None:
+        self._enc.encode_into(msg, buffer, offset)
+
+
+class Decoder:
+    """A typed decoder: bytes -> one of *types*, or ``DecodeError`` naming the field.
+
+    Parameters
+    ----------
+    type_ : a message type or a Union of them.
+    max_size : payloads larger than this many bytes are refused before decoding.
+    """
+
+    __slots__ = ("_dec", "type", "max_size")
+
+    def __init__(self, type_: Any, *, max_size: int = MAX_DATA_MESSAGE) -> None:
+        self._dec = msgspec.msgpack.Decoder(type_)
+        self.type = type_
+        self.max_size = max_size
+
+    def decode(self, data: bytes | bytearray | memoryview) -> Any:
+        if len(data) > self.max_size:
+            raise DecodeError(f"message of {len(data)} bytes exceeds the {self.max_size}-byte limit")
+        try:
+            return self._dec.decode(data)
+        except msgspec.ValidationError as e:
+            raise DecodeError(_describe(str(e))) from e
+        except msgspec.DecodeError as e:
+            raise DecodeError(f"not valid msgpack: {e}") from e
+
+    def __repr__(self) -> str:
+        return f"Decoder({getattr(self.type, '__name__', self.type)!s})"
+
+
+def _describe(msg: str) -> str:
+    # msgspec says e.g. "Expected `int`, got `str` - at `$.seq`"; put the field first.
+    m = re.match(r"^(.*) - at `(.*)`$", msg, re.S)
+    if m:
+        return f"{m.group(2)}: {m.group(1)}"
+    return msg
+
+
+FRAME_DECODER = Decoder(Frame)
+EVENT_DECODER = Decoder(Event)
+AUDIO_DECODER = Decoder(Audio)
+DATA_DECODER = Decoder(DataMessage)
+REQUEST_DECODER = Decoder(Request, max_size=MAX_CONTROL_REQUEST)
+_BY_CHANNEL = {"frame": FRAME_DECODER, "event": EVENT_DECODER, "audio": AUDIO_DECODER}
+
+
+def topic(stream: str, channel: str) -> bytes:
+    """The topic frame ``b"<stream>/<channel>"`` (validates both)."""
+    if not STREAM_RE.fullmatch(stream):
+        raise ValueError(f"stream name {stream!r} must match [A-Za-z0-9_.-]{{1,64}}")
+    if channel not in CHANNELS:
+        raise ValueError(f"channel {channel!r} must be one of {CHANNELS}")
+    return f"{stream}/{channel}".encode()
+
+
+def split_topic(raw: bytes) -> tuple[str, str]:
+    """``b"s/frame"`` -> ``("s", "frame")``; ``DecodeError`` for anything else."""
+    try:
+        text = bytes(raw).decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise DecodeError(f"topic is not UTF-8: {bytes(raw)[:80]!r}") from e
+    stream, sep, channel = text.rpartition("/")
+    if not sep or not STREAM_RE.fullmatch(stream) or channel not in CHANNELS:
+        raise DecodeError(f"topic {text[:80]!r} is not '<stream>/<frame|event|audio>'")
+    return stream, channel
+
+
+def channel_of(msg: Any) -> str:
+    """The channel a message travels on."""
+    if isinstance(msg, Frame):
+        return "frame"
+    if isinstance(msg, Audio):
+        return "audio"
+    if isinstance(msg, (Hello, UtteranceMsg, End, Heartbeat)):
+        return "event"
+    raise TypeError(f"{type(msg).__name__} is not a data message")
+
+
+def decoder_for_topic(raw_topic: bytes) -> Decoder:
+    """The typed decoder for a topic's channel."""
+    return _BY_CHANNEL[split_topic(raw_topic)[1]]
+
+
+# -- frame construction helpers ---------------------------------------------------------
+
+
+def pack_fap(values: Mapping[int, int] | Iterable[int] | np.ndarray) -> bytes:
+    """68 LE int32 from ``{fap_number: value}`` or a length-68 sequence (slots 0-1 must be 0)."""
+    arr = np.zeros(N_FAPS, dtype="<i4")
+    if isinstance(values, Mapping):
+        for n, val in values.items():
+            if not 3 <= n <= N_FAPS:
+                raise ValueError(f"FAP {n}: only low-level FAPs 3..68 carry values")
+            arr[n - 1] = _int32(n, val)
+    else:
+        src = np.asarray(values)
+        if src.shape != (N_FAPS,):
+            raise ValueError(f"a FAP vector has {N_FAPS} values, got shape {src.shape}")
+        if np.issubdtype(src.dtype, np.floating) and not np.all(np.isfinite(src)):
+            raise ValueError("FAP values must be finite")
+        if np.any(np.abs(src.astype(np.float64)) > 2**31 - 1):
+            bad = int(np.argmax(np.abs(src.astype(np.float64)) > 2**31 - 1)) + 1
+            raise ValueError(f"FAP {bad}: {src[bad - 1]} does not fit int32")
+        arr[:] = np.rint(src).astype("<i4") if np.issubdtype(src.dtype, np.floating) else src
+        if arr[0] or arr[1]:
+            raise ValueError("slots 0-1 (FAP 1-2) must be 0; use viseme/expression")
+    return arr.tobytes()
+
+
+def _int32(n: int, val: float) -> int:
+    if not isinstance(val, (int, np.integer)):
+        if not math.isfinite(val):
+            raise ValueError(f"FAP {n}: {val} is not finite")
+        val = round(val)
+    if not -(2**31) <= val <= 2**31 - 1:
+        raise ValueError(f"FAP {n}: {val} does not fit int32")
+    return int(val)
+
+
+def pack_mask(driven: Iterable[int] | np.ndarray) -> bytes:
+    """9-byte mask from FAP numbers (1..68) or a boolean array of 68."""
+    bits = np.zeros(MASK_BYTES * 8, dtype=bool)
+    if isinstance(driven, np.ndarray) and driven.dtype == bool:
+        if driven.shape != (N_FAPS,):
+            raise ValueError(f"a driven-mask array has {N_FAPS} entries, got {driven.shape}")
+        bits[:N_FAPS] = driven
+    else:
+        for n in driven:
+            if not 1 <= int(n) <= N_FAPS:
+                raise ValueError(f"FAP number {n} is outside 1..{N_FAPS}")
+            bits[int(n) - 1] = True
+    return np.packbits(bits, bitorder="little").tobytes()
+
+
+def unpack_mask(mask: bytes) -> np.ndarray:
+    """Boolean array of 68 from a 9-byte mask (index = FAP number - 1)."""
+    return np.unpackbits(np.frombuffer(mask, dtype=np.uint8), bitorder="little")[:N_FAPS].astype(bool)
+
+
+def make_frame(*, stream: str, utt: int, seq: int, t_ns: int, pts_ns: int, wall_ns: int,
+               fap: Mapping[int, int] | np.ndarray | None = None,
+               driven: Iterable[int] | np.ndarray | None = None,
+               viseme: tuple[int, int, int] | None = None,
+               expression: tuple[int, int, int, int] | None = None,
+               tongue: Iterable[float] = (), artic: Iterable[float] | None = None,
+               phone: str | None = None) -> Frame:
+    """Build a ``Frame`` from friendly values.
+
+    ``driven`` defaults to the FAPs given in a ``fap`` mapping (or all nonzero
+    slots of an array); a given ``viseme``/``expression`` sets mask bit 1/2.
+    """
+    fap_bytes = pack_fap(fap if fap is not None else {})
+    if driven is None:
+        if isinstance(fap, Mapping):
+            driven = list(fap)
+        elif fap is not None:
+            driven = [i + 1 for i in np.flatnonzero(np.asarray(fap))]
+        else:
+            driven = []
+    nums = set(int(n) for n in (np.flatnonzero(driven) + 1 if isinstance(driven, np.ndarray)
+                                and driven.dtype == bool else driven))
+    if viseme is not None:
+        nums.add(1)
+    if expression is not None:
+        nums.add(2)
+    return Frame(
+        v=1, stream=stream, utt=utt, seq=seq, t_ns=t_ns, pts_ns=pts_ns, wall_ns=wall_ns,
+        fap=fap_bytes, mask=pack_mask(sorted(nums)),
+        viseme=list(viseme) if viseme is not None else [0, 0, 0],
+        expression=list(expression) if expression is not None else [0, 0, 0, 0],
+        tongue=[float(x) for x in tongue],
+        artic=msgspec.UNSET if artic is None else [float(x) for x in artic],
+        phone=msgspec.UNSET if phone is None else phone,
+    )
+
+
+def to_builtins(msg: Any) -> dict:
+    """A message as plain Python (``type``/``op`` key included, bin fields as bytes)."""
+    return msgspec.to_builtins(msg, builtin_types=(bytes,))
