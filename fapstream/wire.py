@@ -18,7 +18,7 @@ field (``$.fap``, ``$.tongue[3]`` ...).
 
 >>> enc = Encoder()
 >>> f = make_frame(stream="s", utt=1, seq=0, t_ns=0, pts_ns=5, wall_ns=6, fap={3: 120})
->>> FRAME_DECODER.decode(enc.encode(f)).fap_values()[2]
+>>> int(FRAME_DECODER.decode(enc.encode(f)).fap_values()[2])
 120
 
 Next: ``fapstream.transport`` (sockets), ``fapstream.log`` (``.faplog`` files).
@@ -41,10 +41,11 @@ __all__ = [
     "Segment", "Frame", "Hello", "UtteranceMsg", "End", "Heartbeat", "Audio",
     "Say", "PhonemesReq", "AudioIn", "Cancel", "Status", "Ping",
     "OkSay", "OkStatus", "OkPing", "OkCancel", "ErrorReply",
-    "Event", "DataMessage", "Request",
+    "Event", "DataMessage", "Request", "Reply",
     "Encoder", "Decoder", "FRAME_DECODER", "EVENT_DECODER", "AUDIO_DECODER", "DATA_DECODER",
-    "REQUEST_DECODER", "topic", "split_topic", "channel_of", "decoder_for_topic",
-    "make_frame", "pack_fap", "pack_mask", "unpack_mask", "to_builtins",
+    "REQUEST_DECODER", "REPLY_TYPES", "decode_reply", "topic", "subscription", "split_topic",
+    "channel_of", "decoder_for_topic", "make_frame", "pack_fap", "pack_mask", "unpack_mask",
+    "to_builtins",
 ]
 
 PROTOCOL_VERSION = 1
@@ -58,19 +59,30 @@ STREAM_RE = re.compile(r"[A-Za-z0-9_.-]{1,64}")
 CHANNELS = ("frame", "event", "audio")
 
 # -- field types -------------------------------------------------------------------
-U64 = Annotated[int, msgspec.Meta(ge=0)]  # msgpack ints stop at 2**64 - 1 anyway
-I64 = int  # msgspec decodes into int64 or uint64; bounds checked by the encoder
-StreamName = Annotated[str, msgspec.Meta(pattern=r"^[A-Za-z0-9_.-]{1,64}$")]
+# Patterns end in \Z, not $: Python's $ also matches before a trailing newline,
+# which would let "s\n" through as a stream name (the JSON Schemas use ECMA-262 $,
+# which has no such exception; schemas/README.md says how a Python validator copes).
+U64 = Annotated[int, msgspec.Meta(ge=0)]  # utt, seq, session, counters; msgpack ints stop at 2**64 - 1
+# Times are non-negative int64 nanoseconds: every language has int64, and a
+# monotonic clock in ns overflows it only after 292 years of uptime.
+Nanos = Annotated[int, msgspec.Meta(ge=0, le=2**63 - 1)]
+WallNs = Annotated[int, msgspec.Meta(ge=-(2**63), le=2**63 - 1)]  # wall clock: may precede 1970
+StreamName = Annotated[str, msgspec.Meta(pattern=r"^[A-Za-z0-9_.-]{1,64}\Z")]
 Version = Literal[1]
 FapBin = Annotated[bytes, msgspec.Meta(min_length=FAP_BYTES, max_length=FAP_BYTES)]
 MaskBin = Annotated[bytes, msgspec.Meta(min_length=MASK_BYTES, max_length=MASK_BYTES)]
-NameList = Annotated[list[Annotated[str, msgspec.Meta(min_length=1, max_length=64)]],
-                     msgspec.Meta(max_length=64)]
-FloatList = Annotated[list[float], msgspec.Meta(max_length=64)]
-Lang = Annotated[str, msgspec.Meta(pattern=r"^[a-z]{2,3}(-[A-Za-z0-9]{1,8})?$")]
+MAX_NAMES = 64      # tongue/artic channels per stream (DESIGN §4 uses 6 and 12)
+MAX_NAME = 64       # characters in one channel name
+NameList = Annotated[list[Annotated[str, msgspec.Meta(min_length=1, max_length=MAX_NAME)]],
+                     msgspec.Meta(max_length=MAX_NAMES)]
+FloatList = Annotated[list[float], msgspec.Meta(max_length=MAX_NAMES)]
+Lang = Annotated[str, msgspec.Meta(pattern=r"^[a-z]{2,3}(-[A-Za-z0-9]{1,8})?\Z")]
 Phone = Annotated[str, msgspec.Meta(min_length=1, max_length=8)]
-MAX_SEGMENTS = 1000
-MAX_TEXT = 8192
+MAX_SEGMENTS = 1000  # ~50 bytes each on the wire: an utterance stays within 64 KiB
+MAX_TEXT = 8192      # characters of say/utterance text
+VISEME_MAX = 14      # viseme selects 0..14 (0 = none), mpeg4.md §4
+EXPRESSION_MAX = 6   # expression selects 0..6 (0 = neutral)
+BLEND_MAX = 63       # viseme_blend and expression intensities are 6-bit
 
 
 def _finite(name: str, values: Iterable[float]) -> None:
@@ -79,12 +91,39 @@ def _finite(name: str, values: Iterable[float]) -> None:
             raise ValueError(f"$.{name}[{i}]: {x} is not finite")
 
 
+def _floats(obj: Any, name: str) -> None:
+    """Make a float-list field hold floats (so it is encoded as float64), then check it."""
+    values = getattr(obj, name)
+    if not all(type(x) is float for x in values):
+        values = [float(x) for x in values]
+        msgspec.structs.force_setattr(obj, name, values)
+    _finite(name, values)
+
+
+def _float(obj: Any, name: str) -> None:
+    """Make a float field a float (ints would be encoded as msgpack ints), then check it."""
+    x = getattr(obj, name)
+    if type(x) is not float:
+        x = float(x)
+        msgspec.structs.force_setattr(obj, name, x)
+    if not math.isfinite(x):
+        raise ValueError(f"$.{name}: {x} is not finite")
+
+
+def _unique(name: str, names: list[str]) -> None:
+    seen = set()
+    for i, n in enumerate(names):
+        if n in seen:
+            raise ValueError(f"$.{name}[{i}]: {n!r} appears twice")
+        seen.add(n)
+
+
 class Segment(msgspec.Struct, frozen=True, forbid_unknown_fields=False):
     """One phone with its timing: ``{"phone", "start_ns", "dur_ns"}`` (media time)."""
 
     phone: Phone
-    start_ns: Annotated[int, msgspec.Meta(ge=0, le=2**63 - 1)]
-    dur_ns: Annotated[int, msgspec.Meta(ge=0, le=2**63 - 1)]
+    start_ns: Nanos
+    dur_ns: Nanos
 
     @property
     def end_ns(self) -> int:
@@ -107,14 +146,14 @@ class Frame(msgspec.Struct, tag="frame", **_TAGGED):
     stream: StreamName
     utt: U64
     seq: U64
-    t_ns: U64
-    pts_ns: U64
-    wall_ns: I64
+    t_ns: Nanos
+    pts_ns: Nanos
+    wall_ns: WallNs
     fap: FapBin
     mask: MaskBin
-    viseme: Annotated[list[Annotated[int, msgspec.Meta(ge=0, le=63)]],
+    viseme: Annotated[list[Annotated[int, msgspec.Meta(ge=0, le=BLEND_MAX)]],
                       msgspec.Meta(min_length=3, max_length=3)]
-    expression: Annotated[list[Annotated[int, msgspec.Meta(ge=0, le=63)]],
+    expression: Annotated[list[Annotated[int, msgspec.Meta(ge=0, le=BLEND_MAX)]],
                           msgspec.Meta(min_length=4, max_length=4)]
     tongue: FloatList
     artic: FloatList | msgspec.UnsetType = msgspec.UNSET
@@ -122,17 +161,20 @@ class Frame(msgspec.Struct, tag="frame", **_TAGGED):
 
     def __post_init__(self) -> None:
         if self.fap[:8] != b"\0" * 8:
-            raise ValueError("fap slots 0-1 (FAP 1-2) must be 0; FAP 1/2 travel in viseme/expression")
+            raise ValueError("$.fap: slots 0-1 (FAP 1-2) must be 0; FAP 1/2 travel in "
+                             "viseme/expression")
         if self.mask[8] & 0xF0:
-            raise ValueError("mask bits 69-72 must be 0")
-        if self.viseme[0] > 14 or self.viseme[1] > 14:
-            raise ValueError(f"viseme selects must be 0..14, got {self.viseme[:2]}")
-        if self.expression[0] > 6 or self.expression[2] > 6:
-            raise ValueError(f"expression selects must be 0..6, got "
-                             f"{[self.expression[0], self.expression[2]]}")
-        _finite("tongue", self.tongue)
+            raise ValueError(f"$.mask: bits 69-72 must be 0, byte 8 is 0x{self.mask[8]:02x}")
+        for i in (0, 1):
+            if self.viseme[i] > VISEME_MAX:
+                raise ValueError(f"$.viseme[{i}]: select {self.viseme[i]} is outside 0..{VISEME_MAX}")
+        for i in (0, 2):
+            if self.expression[i] > EXPRESSION_MAX:
+                raise ValueError(f"$.expression[{i}]: select {self.expression[i]} is outside "
+                                 f"0..{EXPRESSION_MAX}")
+        _floats(self, "tongue")
         if self.artic is not msgspec.UNSET:
-            _finite("artic", self.artic)
+            _floats(self, "artic")
 
     # -- convenience views (numpy) --
     def fap_values(self) -> np.ndarray:
@@ -152,15 +194,16 @@ class Hello(msgspec.Struct, tag="hello", **_TAGGED):
     session: U64
     fps: Annotated[float, msgspec.Meta(gt=0, le=1000)]
     clock: Literal["monotonic"]
-    lead_ns: Annotated[int, msgspec.Meta(ge=0, le=60 * 10**9)]
+    lead_ns: Annotated[int, msgspec.Meta(ge=0, le=60 * 10**9)]  # at most a minute
     tongue_names: NameList
     artic_names: NameList
-    pts_ns: U64
-    wall_ns: I64
+    pts_ns: Nanos
+    wall_ns: WallNs
 
     def __post_init__(self) -> None:
-        if not math.isfinite(self.fps):
-            raise ValueError(f"$.fps: {self.fps} is not finite")
+        _float(self, "fps")
+        _unique("tongue_names", self.tongue_names)
+        _unique("artic_names", self.artic_names)
 
 
 class UtteranceMsg(msgspec.Struct, tag="utterance", **_TAGGED):
@@ -172,7 +215,7 @@ class UtteranceMsg(msgspec.Struct, tag="utterance", **_TAGGED):
     lang: Lang
     text: Annotated[str, msgspec.Meta(max_length=MAX_TEXT)] | None
     segments: Annotated[list[Segment], msgspec.Meta(max_length=MAX_SEGMENTS)]
-    start_pts_ns: U64
+    start_pts_ns: Nanos
 
 
 class End(msgspec.Struct, tag="end", **_TAGGED):
@@ -182,7 +225,7 @@ class End(msgspec.Struct, tag="end", **_TAGGED):
     stream: StreamName
     utt: U64
     reason: Literal["done", "cancelled", "error"]
-    pts_ns: U64
+    pts_ns: Nanos
 
 
 class Heartbeat(msgspec.Struct, tag="heartbeat", **_TAGGED):
@@ -190,8 +233,8 @@ class Heartbeat(msgspec.Struct, tag="heartbeat", **_TAGGED):
 
     v: Version
     stream: StreamName
-    pts_ns: U64
-    wall_ns: I64
+    pts_ns: Nanos
+    wall_ns: WallNs
 
 
 class Audio(msgspec.Struct, tag="audio", **_TAGGED):
@@ -201,8 +244,8 @@ class Audio(msgspec.Struct, tag="audio", **_TAGGED):
     stream: StreamName
     utt: U64
     seq: U64
-    t_ns: U64
-    pts_ns: U64
+    t_ns: Nanos
+    pts_ns: Nanos
     rate: Annotated[int, msgspec.Meta(ge=1000, le=384000)]
     channels: Annotated[int, msgspec.Meta(ge=1, le=8)]
     format: Literal["s16le"]
@@ -210,8 +253,8 @@ class Audio(msgspec.Struct, tag="audio", **_TAGGED):
 
     def __post_init__(self) -> None:
         if len(self.pcm) % (2 * self.channels):
-            raise ValueError(f"pcm length {len(self.pcm)} is not a whole number of "
-                             f"{self.channels}-channel s16le samples")
+            raise ValueError(f"$.pcm: {len(self.pcm)} bytes is not a whole number of "
+                             f"{self.channels}-channel s16le frames")
 
 
 Event = Union[Hello, UtteranceMsg, End, Heartbeat]
@@ -230,6 +273,10 @@ class Say(msgspec.Struct, tag="say", **_OP):
     voice: Annotated[str, msgspec.Meta(max_length=64)] | msgspec.UnsetType = msgspec.UNSET
     interrupt: bool | msgspec.UnsetType = msgspec.UNSET
 
+    def __post_init__(self) -> None:
+        if self.rate is not msgspec.UNSET:
+            _float(self, "rate")
+
 
 class AudioIn(msgspec.Struct, frozen=True):
     """Audio attached to a ``phonemes`` request (any length; split into chunks on send)."""
@@ -241,8 +288,8 @@ class AudioIn(msgspec.Struct, frozen=True):
 
     def __post_init__(self) -> None:
         if len(self.pcm) % (2 * self.channels):
-            raise ValueError(f"pcm length {len(self.pcm)} is not a whole number of "
-                             f"{self.channels}-channel s16le samples")
+            raise ValueError(f"$.pcm: {len(self.pcm)} bytes is not a whole number of "
+                             f"{self.channels}-channel s16le frames")
 
 
 class PhonemesReq(msgspec.Struct, tag="phonemes", **_OP):
@@ -256,15 +303,21 @@ class PhonemesReq(msgspec.Struct, tag="phonemes", **_OP):
 
 
 class Cancel(msgspec.Struct, tag="cancel", **_OP):
+    """Stop utterance ``utt`` (absent = the current one): ramp to neutral ≤ 150 ms, ``end`` "cancelled"."""
+
     v: Version
     utt: U64 | msgspec.UnsetType = msgspec.UNSET
 
 
 class Status(msgspec.Struct, tag="status", **_OP):
+    """Ask what the producer is doing; replied with ``OkStatus``."""
+
     v: Version
 
 
 class Ping(msgspec.Struct, tag="ping", **_OP):
+    """Liveness and wall-clock probe; replied with ``OkPing``."""
+
     v: Version
 
 
@@ -276,10 +329,13 @@ class OkSay(msgspec.Struct, frozen=True):
 
     ok: Literal[True]
     utt: U64
-    start_pts_ns: U64
+    start_pts_ns: Nanos
 
 
 class OkStatus(msgspec.Struct, frozen=True):
+    """Reply to ``status``: ``utt`` is the one speaking (None when idle), ``queue`` the
+    ones waiting, ``dropped`` the data messages the publisher dropped since start."""
+
     ok: Literal[True]
     state: Literal["idle", "speaking"]
     utt: U64 | None
@@ -288,25 +344,53 @@ class OkStatus(msgspec.Struct, frozen=True):
 
 
 class OkPing(msgspec.Struct, frozen=True):
+    """Reply to ``ping``: the producer's wall clock when it answered."""
+
     ok: Literal[True]
-    wall_ns: I64
+    wall_ns: WallNs
 
 
 class OkCancel(msgspec.Struct, frozen=True):
+    """Reply to ``cancel``: the utterance cancelled, None when nothing matched."""
+
     ok: Literal[True]
-    utt: U64 | None  # the utterance cancelled, None when nothing matched
+    utt: U64 | None
 
 
 class ErrorReply(msgspec.Struct, frozen=True):
+    """Reply to any request that failed: ``error`` is one line for a human."""
+
     ok: Literal[False]
     error: str
 
 
+Reply = Union[OkSay, OkStatus, OkPing, OkCancel, ErrorReply]
+# Replies are untagged ({"ok": ...}); the request's op says which success type to expect.
+REPLY_TYPES: dict[str, type] = {"say": OkSay, "phonemes": OkSay, "cancel": OkCancel,
+                                "status": OkStatus, "ping": OkPing}
+
 # -- encoder / decoders --------------------------------------------------------------
+
+_DATA_TYPES = (Frame, Hello, UtteranceMsg, End, Heartbeat, Audio)
+_REQUEST_TYPES = (Say, PhonemesReq, Cancel, Status, Ping)
+
+
+def _size_limit(msg: Any) -> int:
+    if isinstance(msg, _DATA_TYPES):
+        return MAX_DATA_MESSAGE
+    if isinstance(msg, _REQUEST_TYPES):
+        return MAX_CONTROL_REQUEST
+    return MAX_CONTROL_MESSAGE
 
 
 class Encoder:
-    """msgpack encoder for every message type; build one per socket and reuse it."""
+    """msgpack encoder for every message type; build one per socket and reuse it.
+
+    The bytes follow the encoding rules of DESIGN §6 (msgspec writes the tag
+    first, then fields in declaration order, shortest ints, float64, UNSET
+    fields absent). A message over its size limit (data 64 KiB, request 4 MiB,
+    reply 16 MiB) raises ``ValueError`` instead of producing bytes no peer accepts.
+    """
 
     __slots__ = ("_enc",)
 
@@ -314,48 +398,90 @@ class Encoder:
         self._enc = msgspec.msgpack.Encoder()
 
     def encode(self, msg: Any) -> bytes:
-        return self._enc.encode(msg)
+        data = self._enc.encode(msg)
+        limit = _size_limit(msg)
+        if len(data) > limit:
+            raise ValueError(f"{type(msg).__name__} of {len(data)} bytes exceeds the "
+                             f"{limit}-byte limit")
+        return data
 
     def encode_into(self, msg: Any, buffer: bytearray, offset: int = 0) -> None:
+        """Encode into *buffer* from *offset* (the buffer is resized to fit)."""
         self._enc.encode_into(msg, buffer, offset)
+        limit = _size_limit(msg)
+        if len(buffer) - offset > limit:
+            raise ValueError(f"{type(msg).__name__} of {len(buffer) - offset} bytes exceeds "
+                             f"the {limit}-byte limit")
+
+
+def _never(tag_field: str) -> type:
+    # A single tagged Struct decodes even when its tag key is missing; inside a
+    # tagged Union the tag is required. The companion's tag is a NUL byte no
+    # message uses, and if a peer sends it anyway __post_init__ refuses it.
+    def refuse(self: Any) -> None:
+        raise ValueError(f"$.{tag_field}: '\\x00' is not a message type")
+
+    return msgspec.defstruct(f"_No{tag_field.title()}", [], tag="\0", tag_field=tag_field,
+                             frozen=True, namespace={"__post_init__": refuse})
 
 
 class Decoder:
-    """A typed decoder: bytes -> one of *types*, or ``DecodeError`` naming the field.
+    """A typed decoder: bytes -> one of *type_*, or ``DecodeError`` naming the field.
 
     Parameters
     ----------
     type_ : a message type or a Union of them.
     max_size : payloads larger than this many bytes are refused before decoding.
+
+    Decoding accepts any key order, float32 or float64 and ignores unknown
+    keys; every other deviation (wrong type, missing field, ``v`` ≠ 1, wrong
+    bin length, NaN/inf, oversize array, bad stream name, unknown ``type``,
+    truncated bytes, not a map, too large) is a ``DecodeError`` whose text
+    starts with the field path (``$.fap: ...``).
     """
 
     __slots__ = ("_dec", "type", "max_size")
 
     def __init__(self, type_: Any, *, max_size: int = MAX_DATA_MESSAGE) -> None:
-        self._dec = msgspec.msgpack.Decoder(type_)
+        target = type_
+        config = getattr(type_, "__struct_config__", None)
+        if config is not None and config.tag_field is not None:
+            target = Union[type_, _never(config.tag_field)]
+        self._dec = msgspec.msgpack.Decoder(target)
         self.type = type_
         self.max_size = max_size
 
     def decode(self, data: bytes | bytearray | memoryview) -> Any:
         if len(data) > self.max_size:
-            raise DecodeError(f"message of {len(data)} bytes exceeds the {self.max_size}-byte limit")
+            raise DecodeError(f"$: message of {len(data)} bytes exceeds the "
+                              f"{self.max_size}-byte limit")
         try:
             return self._dec.decode(data)
         except msgspec.ValidationError as e:
             raise DecodeError(_describe(str(e))) from e
         except msgspec.DecodeError as e:
-            raise DecodeError(f"not valid msgpack: {e}") from e
+            raise DecodeError(f"$: not valid msgpack: {e}") from e
+        except RecursionError as e:
+            # deeply nested arrays/maps under an unknown key
+            raise DecodeError("$: nesting too deep") from e
 
     def __repr__(self) -> str:
-        return f"Decoder({getattr(self.type, '__name__', self.type)!s})"
+        return f"Decoder({getattr(self.type, '__name__', self.type)!s}, max_size={self.max_size})"
+
+
+_MISSING = re.compile(r"^Object missing required field `([^`]*)`$")
 
 
 def _describe(msg: str) -> str:
     # msgspec says e.g. "Expected `int`, got `str` - at `$.seq`"; put the field first.
     m = re.match(r"^(.*) - at `(.*)`$", msg, re.S)
-    if m:
-        return f"{m.group(2)}: {m.group(1)}"
-    return msg
+    where, what = (m.group(2), m.group(1)) if m else ("$", msg)
+    if what.startswith("$"):        # our own __post_init__ messages name their field
+        return what if where == "$" else f"{where}{what[1:]}"
+    missing = _MISSING.match(what)
+    if missing:
+        return f"{where}.{missing.group(1)}: missing required field"
+    return f"{where}: {what}"
 
 
 FRAME_DECODER = Decoder(Frame)
@@ -364,6 +490,28 @@ AUDIO_DECODER = Decoder(Audio)
 DATA_DECODER = Decoder(DataMessage)
 REQUEST_DECODER = Decoder(Request, max_size=MAX_CONTROL_REQUEST)
 _BY_CHANNEL = {"frame": FRAME_DECODER, "event": EVENT_DECODER, "audio": AUDIO_DECODER}
+_REPLY_DECODERS = {t: Decoder(t, max_size=MAX_CONTROL_MESSAGE) for t in set(REPLY_TYPES.values())}
+_ERROR_DECODER = Decoder(ErrorReply, max_size=MAX_CONTROL_MESSAGE)
+
+
+class _OkProbe(msgspec.Struct):
+    ok: bool
+
+
+_PROBE = Decoder(_OkProbe, max_size=MAX_CONTROL_MESSAGE)
+
+
+def decode_reply(op: str, data: bytes | bytearray | memoryview) -> Any:
+    """Decode the reply to a request with *op*: its ``Ok*`` struct or ``ErrorReply``.
+
+    Raises ``DecodeError`` (naming the field) for a malformed reply and
+    ``ValueError`` for an unknown *op*.
+    """
+    if op not in REPLY_TYPES:
+        raise ValueError(f"unknown op {op!r}; expected one of {sorted(REPLY_TYPES)}")
+    if _PROBE.decode(data).ok:
+        return _REPLY_DECODERS[REPLY_TYPES[op]].decode(data)
+    return _ERROR_DECODER.decode(data)
 
 
 def topic(stream: str, channel: str) -> bytes:
@@ -373,6 +521,14 @@ def topic(stream: str, channel: str) -> bytes:
     if channel not in CHANNELS:
         raise ValueError(f"channel {channel!r} must be one of {CHANNELS}")
     return f"{stream}/{channel}".encode()
+
+
+def subscription(stream: str) -> bytes:
+    """The subscription prefix for every channel of *stream*: ``b"<stream>/"``.
+
+    The slash matters: ``b"s"`` alone would also match stream ``"s2"``.
+    """
+    return topic(stream, "frame")[: -len("frame")]
 
 
 def split_topic(raw: bytes) -> tuple[str, str]:
