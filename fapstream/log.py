@@ -30,7 +30,7 @@ from typing import IO, Any, Callable, Iterable, Iterator
 import msgpack
 
 from .errors import DecodeError, FileFormatError
-from .wire import decoder_for_topic, split_topic
+from .wire import Audio, End, Frame, UtteranceMsg, decoder_for_topic, split_topic
 
 __all__ = ["FORMAT", "VERSION", "LogHeader", "Record", "LogWriter", "TruncatedLogWarning",
            "read_log", "read_messages", "replay", "record", "encode_messages"]
@@ -152,20 +152,22 @@ def _get(obj: Any, key: str) -> Any:
 def _records(fh: IO[bytes], unpacker: msgpack.Unpacker, path: Path) -> Iterator[Record]:
     n = 0
     size = path.stat().st_size
+    pos = unpacker.tell()  # end of the last whole item (tell() after StopIteration counts the partial one)
     try:
         while True:
             try:
                 item = next(unpacker)
             except StopIteration:
                 # a clean end is exactly at the file's end; otherwise a partial record remains
-                if unpacker.tell() < size:
-                    warnings.warn(f"{path}: truncated after record {n} (byte {unpacker.tell()} of "
+                if pos < size:
+                    warnings.warn(f"{path}: truncated after record {n} (byte {pos} of "
                                   f"{size}); replaying the {n} whole records", TruncatedLogWarning,
                                   stacklevel=2)
                 return
             except (ValueError, msgpack.UnpackException) as e:
                 raise FileFormatError(f"record {n + 1}: not msgpack: {e}", path=str(path)) from e
             n += 1
+            pos = unpacker.tell()
             if (not isinstance(item, (list, tuple)) or len(item) != 3 or not isinstance(item[0], int)
                     or not isinstance(item[1], bytes) or not isinstance(item[2], bytes)):
                 raise FileFormatError(f"record {n}: expected [recv_ns, topic (bin), payload (bin)], "
@@ -254,17 +256,16 @@ def _is_end(topic_b: bytes, payload: bytes) -> bool:
     try:
         if split_topic(topic_b)[1] != "event":
             return False
-        return getattr(decoder_for_topic(topic_b).decode(payload), "type", None) == "end"
+        return isinstance(decoder_for_topic(topic_b).decode(payload), End)
     except DecodeError:
         return False
 
 
 def _send_ns(msg: Any, lead_ns: int) -> int:
     """When a producer would send *msg*: frames/audio ``lead_ns`` before their pts."""
-    kind = getattr(msg, "type", None)
-    if kind in ("frame", "audio", "end"):
+    if isinstance(msg, (Frame, Audio, End)):
         return max(0, msg.pts_ns - lead_ns)
-    if kind == "utterance":
+    if isinstance(msg, UtteranceMsg):
         return max(0, msg.start_pts_ns - lead_ns)
     return msg.pts_ns
 

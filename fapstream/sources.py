@@ -118,7 +118,7 @@ def _from_file(path: Path, stream: str | None) -> Iterator[Any]:
 def _from_listen(endpoint: str, stream: str, duration_s: float | None,
                  curve_public: str | None) -> Iterator[Any]:
     from .transport import Subscriber, load_key
-    from .wire import End
+    from .wire import End, Hello
 
     server_key = load_key(curve_public) if curve_public else None
     deadline_ns = None if duration_s is None else time.monotonic_ns() + int(duration_s * 1e9)
@@ -134,7 +134,7 @@ def _from_listen(endpoint: str, stream: str, duration_s: float | None,
             msg = sub.recv(timeout_ms=timeout_ms)
             if msg is None:
                 continue
-            if getattr(msg, "type", None) == "hello":
+            if isinstance(msg, Hello):
                 seen_hello = True
             yield msg
             # a live stream ends for a command at the first 'end' after it joined

@@ -127,11 +127,11 @@ class Publisher:
         return t
 
     def send(self, msg: Any) -> bool:
-        """Encode and send one wire message; False (and ``dropped`` += 1) if the HWM was full."""
+        """Encode and send one wire message; False (and ``dropped`` += 1) if the HWM was full.
+
+        The encoder refuses a message over the 64 KiB data limit (``ValueError``).
+        """
         payload = self._enc.encode(msg)
-        if len(payload) > MAX_DATA_MESSAGE:
-            raise ValueError(f"{type(msg).__name__} of {len(payload)} bytes exceeds the "
-                             f"{MAX_DATA_MESSAGE}-byte data-message limit")
         return self.send_raw(self.topic_for(msg.stream, channel_of(msg)), payload)
 
     def send_raw(self, topic_bytes: bytes, payload: bytes) -> bool:
@@ -271,10 +271,12 @@ class SubscriberCore:
             return self.lost_after_ns
         return max(0, self._last_ns + self.lost_after_ns - self.clock())
 
+    def pop_pending(self) -> Any | None:
+        """The neutral frame queued behind a ``Lost``, once."""
+        return self._pending.pop(0) if self._pending else None
+
     def check_lost(self) -> Any | None:
-        """Local messages when the silence passed ``lost_after_ns``: ``Lost``, then a neutral frame."""
-        if self._pending:
-            return self._pending.pop(0)
+        """``Lost`` when the silence passed ``lost_after_ns`` (a neutral frame follows it)."""
         if self.lost:
             return None
         silence_ns = self.clock() - self._last_ns
@@ -356,25 +358,28 @@ class Subscriber:
         if self._closed:
             raise TransportError("subscriber is closed")
         core = self._core
+        sock = self._sock
         deadline = None if timeout_ms is None else time.monotonic_ns() + timeout_ms * 1_000_000
+        wait_ms = 0  # look at what is queued before judging silence: a backlog is not silence
         while True:
+            local = core.pop_pending()
+            if local is not None:
+                return local
+            if sock.poll(wait_ms, zmq.POLLIN):
+                msg = core.on_raw(sock.recv_multipart())
+                if msg is not None:
+                    return msg
+                wait_ms = 0
+                continue
             local = core.check_lost()
             if local is not None:
                 return local
             wait_ms = -(-core.wait_ns() // 1_000_000)  # ceil: never wake before the deadline
             if deadline is not None:
-                left_ms = max(0, -(-(deadline - time.monotonic_ns()) // 1_000_000))
-                wait_ms = min(wait_ms, left_ms)
-            if self._sock.poll(max(0, int(wait_ms)), zmq.POLLIN):
-                msg = core.on_raw(self._sock.recv_multipart())
-                if msg is not None:
-                    return msg
-                continue
-            local = core.check_lost()
-            if local is not None:
-                return local
-            if deadline is not None and time.monotonic_ns() >= deadline:
-                return None
+                left_ns = deadline - time.monotonic_ns()
+                if left_ns <= 0:
+                    return None
+                wait_ms = min(wait_ms, -(-left_ns // 1_000_000))
 
     def __iter__(self) -> Iterator[Any]:
         while not self._closed:

@@ -1,0 +1,494 @@
+"""The streaming service (DESIGN §6): a queue of utterances published live as FAP frames.
+
+``Producer`` owns a data socket (``Publisher``, PUB at ``tcp://127.0.0.1:5570``)
+and a control socket (REP at ``tcp://127.0.0.1:5571``). It
+
+- answers ``say``, ``phonemes`` (bring-your-own timing), ``cancel``, ``status``
+  and ``ping``; anything malformed, unknown or over 4 MiB gets
+  ``{"ok": false, "error": "..."}`` and the service carries on;
+- queues utterances (``interrupt`` cancels the current one and goes first);
+- publishes ``hello`` (at start and every second), ``utterance``, ``frame`` s
+  and ``audio`` chunks paced toward absolute presentation times and sent
+  ``lead_ns`` ahead of them (each target is absolute, so lateness never
+  accumulates), ``end``, and a ``heartbeat`` every 250 ms at all times;
+- on ``cancel`` ramps from the last frame sent to the rest face within 150 ms
+  of media time, then sends ``end`` with reason ``cancelled``.
+
+Time is injected: ``clock`` (monotonic ns) stamps and paces everything,
+``sleep`` (seconds) waits when given; the synthesis function is injected too
+(default ``fapstream.synth.synthesize``), so the service runs on a manual clock
+in tests. ``step()`` sends whatever is due now and returns when the next thing
+is due; ``run()`` loops over it and the control socket until ``stop()``.
+
+>>> with Producer() as p:          # doctest: +SKIP
+...     p.run()                    # until p.stop() (the CLI wires SIGINT/SIGTERM to it)
+
+Next: ``fapstream.client`` (talk to it), ``fapstream.transport`` (listen to it).
+"""
+from __future__ import annotations
+
+import logging
+import secrets
+import time
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Any, Callable, Sequence
+
+import msgspec
+import numpy as np
+import zmq
+
+from .artic import ARTIC_PARAMS, TONGUE_PARAMS
+from .errors import DecodeError, FapStreamError, TransportError
+from .transport import DEFAULT_HWM, Publisher
+from .utterance import AudioClip, Utterance
+from .wire import (MAX_AUDIO_PCM, MAX_CONTROL_MESSAGE, REQUEST_DECODER, Audio, Cancel, Encoder, End,
+                   ErrorReply, Frame, Heartbeat, Hello, OkCancel, OkPing, OkSay, OkStatus,
+                   PhonemesReq, Ping, Say, Segment, Status, UtteranceMsg)
+
+__all__ = ["Producer", "HEARTBEAT_NS", "HELLO_NS", "CANCEL_RAMP_NS", "LEAD_NS"]
+
+log = logging.getLogger(__name__)
+
+HEARTBEAT_NS = 250_000_000     # DESIGN §6: heartbeat every 250 ms at all times
+HELLO_NS = 1_000_000_000       # hello on start and every second (late joiners learn fps/names)
+CANCEL_RAMP_NS = 150_000_000   # DESIGN §5.3: back to rest within 150 ms of media time
+LEAD_NS = 100_000_000          # frames/audio leave 100 ms before their pts (hello.lead_ns)
+AUDIO_CHUNK_NS = 100_000_000   # audio chunk length: small enough to interleave with frames
+_MAX_WAIT_NS = 50_000_000      # never wait longer than this, so stop() is noticed quickly
+
+
+@dataclass
+class _Job:
+    """One synthesized utterance waiting for or in playback."""
+
+    utt: int
+    utterance: Utterance
+    frames: list[Frame]            # templates: pts_ns = t_ns, stamped at send
+    audio: AudioClip | None
+    duration_ns: int
+    # playback state
+    start_pts_ns: int = -1
+    i_frame: int = 0
+    audio_chunks: list[tuple[int, bytes]] = field(default_factory=list)  # (t_ns, pcm)
+    i_audio: int = 0
+    last_sent: Frame | None = None
+    end_reason: str = "done"
+
+
+def _audio_chunks(clip: AudioClip | None) -> list[tuple[int, bytes]]:
+    if clip is None:
+        return []
+    ch = clip.channels
+    samples = clip.samples.reshape(-1, ch)
+    per_chunk = max(1, min(MAX_AUDIO_PCM // (2 * ch), clip.rate * AUDIO_CHUNK_NS // 1_000_000_000))
+    out = []
+    for i0 in range(0, samples.shape[0], per_chunk):
+        pcm = samples[i0:i0 + per_chunk].astype("<i2", copy=False).tobytes()
+        out.append((i0 * 1_000_000_000 // clip.rate, pcm))
+    return out
+
+
+def _smoothstep(x: float) -> float:
+    return x * x * (3.0 - 2.0 * x)
+
+
+class Producer:
+    """The live FAP streaming service.
+
+    Parameters
+    ----------
+    pub : data endpoint to bind (PUB), default loopback ``tcp://127.0.0.1:5570``.
+    ctl : control endpoint to bind (REP), or None for a library-only producer
+        driven by method calls (``say``, ``cancel`` ...).
+    stream : stream name (``[A-Za-z0-9_.-]{1,64}``).
+    fps : frame rate in frames per second (25, 50, 60 ...).
+    model, engine : passed to *synthesize* (``targets``/``cm``/path, ``rules``/``espeak``).
+    lead_ns : how far ahead of its ``pts_ns`` a frame or audio chunk is sent.
+    synthesize : ``f(text_or_utterance, lang=, fps=, model=, engine=, rate=) -> Animation``
+        (default ``fapstream.synth.synthesize``).
+    clock : monotonic clock in ns; ``wall_clock``: wall clock in ns (stamps only).
+    sleep : ``sleep(seconds)``; None waits on the control socket instead (real time).
+    hwm : send high-water mark per subscriber, in messages (drops are counted).
+    curve_secret_key : CurveZMQ secret key (z85) to encrypt both sockets.
+    """
+
+    def __init__(self, pub: str = "tcp://127.0.0.1:5570", ctl: str | None = "tcp://127.0.0.1:5571", *,
+                 stream: str = "default", fps: float = 25, model: str = "targets",
+                 engine: str = "rules", lead_ns: int = LEAD_NS,
+                 synthesize: Callable[..., Any] | None = None,
+                 clock: Callable[[], int] = time.monotonic_ns,
+                 wall_clock: Callable[[], int] = time.time_ns,
+                 sleep: Callable[[float], None] | None = None, hwm: int = DEFAULT_HWM,
+                 curve_secret_key: bytes | None = None,
+                 tongue_names: Sequence[str] = TONGUE_PARAMS,
+                 artic_names: Sequence[str] = ARTIC_PARAMS,
+                 context: zmq.Context | None = None) -> None:
+        if not 0 < fps <= 1000:
+            raise ValueError(f"fps must be in (0, 1000], got {fps}")
+        if lead_ns < 0:
+            raise ValueError(f"lead_ns must be >= 0, got {lead_ns}")
+        self.stream = stream
+        self.fps = float(fps)
+        self.model = model
+        self.engine = engine
+        self.lead_ns = int(lead_ns)
+        self.clock = clock
+        self.wall_clock = wall_clock
+        self.session = secrets.randbits(63)
+        self.tongue_names = list(tongue_names)
+        self.artic_names = list(artic_names)
+        self.requests = 0
+        self.errors = 0
+        self._synth = synthesize
+        self._sleep = sleep
+        self._stop = False
+        self._closed = True
+        self._enc = Encoder()
+        self._queue: deque[_Job] = deque()
+        self._current: _Job | None = None
+        self._next_utt = 1
+        self._seq = {"frame": 0, "audio": 0}
+        self._free_pts_ns = 0      # when the last scheduled utterance ends
+        self._ctl = None
+        ctx = context or zmq.Context.instance()
+        self.publisher = Publisher(pub, hwm=hwm, curve_secret_key=curve_secret_key, context=ctx)
+        if ctl is not None:
+            sock = ctx.socket(zmq.REP)
+            try:
+                sock.linger = 0
+                sock.setsockopt(zmq.MAXMSGSIZE, MAX_CONTROL_MESSAGE)
+                if curve_secret_key is not None:
+                    sock.curve_server = True
+                    sock.curve_secretkey = curve_secret_key
+                sock.bind(ctl)
+            except zmq.ZMQError as e:
+                sock.close(0)
+                self.publisher.close()
+                raise TransportError(f"cannot bind control socket to {ctl}: {e}") from e
+            self._ctl = sock
+        self.ctl_endpoint = None if self._ctl is None else self._ctl.getsockopt_string(zmq.LAST_ENDPOINT)
+        self._closed = False
+        now = clock()
+        self._next_hello_ns = now
+        self._next_heartbeat_ns = now + HEARTBEAT_NS
+
+    # -- properties --
+    @property
+    def pub_endpoint(self) -> str:
+        return self.publisher.endpoint
+
+    @property
+    def dropped(self) -> int:
+        return self.publisher.dropped
+
+    @property
+    def frame_period_ns(self) -> int:
+        return round(1e9 / self.fps)
+
+    def hello(self) -> Hello:
+        return Hello(v=1, stream=self.stream, session=self.session, fps=self.fps, clock="monotonic",
+                     lead_ns=self.lead_ns, tongue_names=self.tongue_names,
+                     artic_names=self.artic_names, pts_ns=self.clock(), wall_ns=self.wall_clock())
+
+    # -- control operations (library API; the REP socket maps onto these) --
+    def say(self, text: str, lang: str = "cs", *, rate: float | None = None, voice: str | None = None,
+            interrupt: bool = False) -> OkSay:
+        """Queue *text* (synthesized now, so errors come back here); returns its utt and start."""
+        anim = self._synthesize(text, lang=lang, rate=1.0 if rate is None else rate)
+        return self._enqueue(anim.utterance, anim.frames, anim.audio, interrupt)
+
+    def phonemes(self, segments: Sequence[Segment], lang: str, *, audio: AudioClip | None = None,
+                 interrupt: bool = False, text: str | None = None) -> OkSay:
+        """Queue an utterance with the caller's own timing (a TTS, an aligner, a sign realizer)."""
+        utterance = Utterance(lang=lang, segments=tuple(segments), text=text, audio=audio)
+        anim = self._synthesize(utterance, lang=lang, rate=1.0)
+        return self._enqueue(anim.utterance, anim.frames, audio if audio is not None else anim.audio,
+                             interrupt)
+
+    def cancel(self, utt: int | None = None) -> OkCancel:
+        """Cancel the current utterance (ramp to rest, then ``end`` cancelled) or a queued one."""
+        cur = self._current
+        if cur is not None and (utt is None or utt == cur.utt):
+            self._cancel_current()
+            return OkCancel(ok=True, utt=cur.utt)
+        for job in self._queue:
+            if job.utt == utt:
+                self._queue.remove(job)
+                # never started: nothing to ramp, but a client waiting for its 'end' gets one
+                self._send(End(v=1, stream=self.stream, utt=job.utt, reason="cancelled",
+                               pts_ns=self.clock()))
+                self._reschedule()
+                return OkCancel(ok=True, utt=job.utt)
+        return OkCancel(ok=True, utt=None)
+
+    def status(self) -> OkStatus:
+        cur = self._current
+        return OkStatus(ok=True, state="speaking" if cur else "idle", utt=cur.utt if cur else None,
+                        queue=[j.utt for j in self._queue], dropped=self.dropped)
+
+    def ping(self) -> OkPing:
+        return OkPing(ok=True, wall_ns=self.wall_clock())
+
+    # -- request handling (bytes in, bytes out; never raises) --
+    def handle(self, data: bytes) -> bytes:
+        """Answer one control request; every failure becomes ``{"ok": false, "error": ...}``."""
+        self.requests += 1
+        try:
+            req = REQUEST_DECODER.decode(data)
+            reply = self._dispatch(req)
+        except (FapStreamError, ValueError, KeyError, TypeError) as e:
+            self.errors += 1
+            reply = ErrorReply(ok=False, error=_one_line(e))
+        except Exception as e:  # the service never dies of a request
+            self.errors += 1
+            log.exception("control request failed")
+            reply = ErrorReply(ok=False, error=f"internal error: {_one_line(e)}")
+        return self._enc.encode(reply)
+
+    def _dispatch(self, req: Any) -> Any:
+        if isinstance(req, Say):
+            return self.say(req.text, req.lang, rate=_opt(req.rate), voice=_opt(req.voice),
+                            interrupt=bool(_opt(req.interrupt)))
+        if isinstance(req, PhonemesReq):
+            audio = None
+            if req.audio is not msgspec.UNSET:
+                a = req.audio
+                samples = np.frombuffer(a.pcm, dtype="<i2").astype(np.int16)
+                audio = AudioClip(samples if a.channels == 1 else samples.reshape(-1, a.channels), a.rate)
+            return self.phonemes(req.segments, req.lang, audio=audio, interrupt=bool(_opt(req.interrupt)))
+        if isinstance(req, Cancel):
+            return self.cancel(_opt(req.utt))
+        if isinstance(req, Status):
+            return self.status()
+        if isinstance(req, Ping):
+            return self.ping()
+        raise DecodeError(f"unsupported op {type(req).__name__}")  # pragma: no cover
+
+    # -- scheduling --
+    def _synthesize(self, what: Any, *, lang: str, rate: float) -> Any:
+        if self._synth is None:
+            from .synth import synthesize
+
+            self._synth = synthesize
+        return self._synth(what, lang=lang, fps=self.fps, model=self.model, engine=self.engine, rate=rate)
+
+    def _enqueue(self, utterance: Utterance, frames: Sequence[Frame], audio: AudioClip | None,
+                 interrupt: bool) -> OkSay:
+        frames = list(frames)
+        period = self.frame_period_ns
+        duration = max(utterance.duration_ns, (frames[-1].t_ns + period) if frames else 0,
+                       audio.duration_ns if audio is not None else 0)
+        job = _Job(utt=self._next_utt, utterance=utterance, frames=frames, audio=audio,
+                   duration_ns=duration)
+        self._next_utt += 1
+        if interrupt:
+            if self._current is not None:
+                self._cancel_current()
+            self._queue.appendleft(job)
+        else:
+            self._queue.append(job)
+        est = self._estimate_start(job)
+        if self._current is None:
+            self._start_next(self.clock())
+        start = job.start_pts_ns if job.start_pts_ns >= 0 else est
+        return OkSay(ok=True, utt=job.utt, start_pts_ns=start)
+
+    def _estimate_start(self, job: _Job) -> int:
+        t = max(self.clock() + self.lead_ns, self._current_end_pts())
+        for j in self._queue:
+            if j is job:
+                return t
+            t += j.duration_ns
+        return t  # pragma: no cover
+
+    def _current_end_pts(self) -> int:
+        cur = self._current
+        if cur is None:
+            return 0
+        return cur.start_pts_ns + cur.duration_ns
+
+    def _reschedule(self) -> None:
+        self._free_pts_ns = self._current_end_pts()
+
+    def _start_next(self, now: int) -> None:
+        if not self._queue:
+            self._current = None
+            return
+        job = self._queue.popleft()
+        job.start_pts_ns = max(now + self.lead_ns, self._free_pts_ns)
+        job.audio_chunks = _audio_chunks(job.audio)
+        self._current = job
+        self._free_pts_ns = job.start_pts_ns + job.duration_ns
+        u = job.utterance
+        self._send(UtteranceMsg(v=1, stream=self.stream, utt=job.utt, lang=u.lang, text=u.text,
+                                segments=list(u.segments), start_pts_ns=job.start_pts_ns))
+
+    def _cancel_current(self) -> None:
+        job = self._current
+        assert job is not None
+        job.end_reason = "cancelled"
+        job.audio_chunks = job.audio_chunks[:job.i_audio]  # unsent audio is dropped
+        last = job.last_sent
+        period = self.frame_period_ns
+        if last is None:  # nothing shown yet: the face is at rest already
+            job.frames = job.frames[:job.i_frame]
+            job.duration_ns = max(0, self.clock() + self.lead_ns - job.start_pts_ns)
+        else:
+            n = max(1, CANCEL_RAMP_NS // period)
+            base = np.frombuffer(last.fap, dtype="<i4").astype(np.float64)
+            ramp = []
+            for k in range(1, n + 1):
+                keep = 1.0 - _smoothstep(k / n)
+                fap = np.rint(base * keep).astype("<i4")
+                ramp.append(msgspec.structs.replace(
+                    last, t_ns=last.t_ns + k * period, fap=fap.tobytes(),
+                    tongue=[x * keep for x in last.tongue],
+                    artic=last.artic if last.artic is msgspec.UNSET else [x * keep for x in last.artic],
+                    phone=msgspec.UNSET, viseme=[0, 0, 0] if k == n else last.viseme))
+            job.frames = job.frames[:job.i_frame] + ramp
+            job.duration_ns = ramp[-1].t_ns + period
+        self._free_pts_ns = job.start_pts_ns + job.duration_ns
+
+    def step(self) -> int:
+        """Send everything due now on *clock*; returns the clock time (ns) when more is due."""
+        now = self.clock()
+        if now >= self._next_hello_ns:
+            self._send(self.hello())
+            self._next_hello_ns = now + HELLO_NS
+        if now >= self._next_heartbeat_ns:
+            self._send(Heartbeat(v=1, stream=self.stream, pts_ns=now, wall_ns=self.wall_clock()))
+            self._next_heartbeat_ns = now + HEARTBEAT_NS
+        due = min(self._next_hello_ns, self._next_heartbeat_ns)
+        horizon = now + self.lead_ns
+        while self._current is not None:
+            job = self._current
+            t_frame = (job.start_pts_ns + job.frames[job.i_frame].t_ns
+                       if job.i_frame < len(job.frames) else None)
+            t_audio = (job.start_pts_ns + job.audio_chunks[job.i_audio][0]
+                       if job.i_audio < len(job.audio_chunks) else None)
+            if t_frame is None and t_audio is None:
+                end_pts = job.start_pts_ns + job.duration_ns
+                if end_pts > horizon:
+                    due = min(due, end_pts - self.lead_ns)
+                    break
+                self._send(End(v=1, stream=self.stream, utt=job.utt, reason=job.end_reason,
+                               pts_ns=end_pts))
+                self._start_next(now)
+                continue
+            # the earlier of the next frame and the next audio chunk
+            if t_audio is not None and (t_frame is None or t_audio <= t_frame):
+                if t_audio > horizon:
+                    due = min(due, t_audio - self.lead_ns)
+                    break
+                t_ns, pcm = job.audio_chunks[job.i_audio]
+                clip = job.audio
+                self._send(Audio(v=1, stream=self.stream, utt=job.utt, seq=self._next_seq("audio"),
+                                 t_ns=t_ns, pts_ns=t_audio, rate=clip.rate, channels=clip.channels,
+                                 format="s16le", pcm=pcm))
+                job.i_audio += 1
+            else:
+                if t_frame > horizon:
+                    due = min(due, t_frame - self.lead_ns)
+                    break
+                tmpl = job.frames[job.i_frame]
+                frame = msgspec.structs.replace(tmpl, stream=self.stream, utt=job.utt,
+                                                seq=self._next_seq("frame"), pts_ns=t_frame,
+                                                wall_ns=self.wall_clock())
+                self._send(frame)
+                job.last_sent = frame
+                job.i_frame += 1
+        return due
+
+    def _next_seq(self, channel: str) -> int:
+        s = self._seq[channel]
+        self._seq[channel] = s + 1
+        return s
+
+    def _send(self, msg: Any) -> None:
+        self.publisher.send(msg)
+
+    # -- the service loop --
+    def poll_control(self, timeout_ms: int = 0) -> int:
+        """Answer the control requests waiting (waiting up to *timeout_ms* for the first)."""
+        if self._ctl is None:
+            return 0
+        n = 0
+        while self._ctl.poll(timeout_ms if n == 0 else 0, zmq.POLLIN):
+            parts = self._ctl.recv_multipart()
+            if len(parts) != 1:
+                self.errors += 1
+                reply = self._enc.encode(ErrorReply(ok=False, error=f"a request is one frame, got {len(parts)}"))
+            else:
+                reply = self.handle(parts[0])
+            self._ctl.send(reply)
+            n += 1
+        return n
+
+    def run(self, *, until_ns: int | None = None) -> None:
+        """Serve until ``stop()`` (or *until_ns* on *clock*), then ``shutdown()``."""
+        try:
+            while not self._stop:
+                due = self.step()
+                now = self.clock()
+                if until_ns is not None:
+                    if now >= until_ns:
+                        break
+                    due = min(due, until_ns)
+                wait_ns = max(0, min(due - now, _MAX_WAIT_NS))
+                if self._sleep is None:
+                    self.poll_control(-(-wait_ns // 1_000_000))
+                else:
+                    self.poll_control(0)
+                    if wait_ns:
+                        self._sleep(wait_ns / 1e9)
+        finally:
+            if self._stop:
+                self.shutdown()
+
+    def stop(self) -> None:
+        """Ask ``run()`` to finish (safe from a signal handler)."""
+        self._stop = True
+
+    def shutdown(self) -> None:
+        """Send ``end`` for the running utterance (reason cancelled) and close the sockets."""
+        if self._closed:
+            return
+        cur = self._current
+        if cur is not None:
+            self._send(End(v=1, stream=self.stream, utt=cur.utt, reason="cancelled", pts_ns=self.clock()))
+            self._current = None
+        self._queue.clear()
+        self.close()
+
+    # -- lifecycle --
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            if self._ctl is not None:
+                self._ctl.close(0)
+            self.publisher.close()
+
+    def __enter__(self) -> "Producer":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.shutdown()
+
+    def __repr__(self) -> str:
+        state = "closed" if self._closed else ("speaking" if self._current else "idle")
+        return (f"<Producer stream={self.stream!r} pub={self.pub_endpoint} ctl={self.ctl_endpoint} "
+                f"fps={self.fps:g} {state} queue={len(self._queue)} dropped={self.dropped}>")
+
+
+def _opt(value: Any) -> Any:
+    return None if value is msgspec.UNSET else value
+
+
+def _one_line(e: BaseException) -> str:
+    text = str(e).strip().splitlines()
+    return text[0] if text else type(e).__name__
