@@ -284,7 +284,7 @@ class AudioIn(msgspec.Struct, frozen=True):
     rate: Annotated[int, msgspec.Meta(ge=1000, le=384000)]
     channels: Annotated[int, msgspec.Meta(ge=1, le=8)]
     format: Literal["s16le"]
-    pcm: bytes
+    pcm: Annotated[bytes, msgspec.Meta(max_length=MAX_CONTROL_REQUEST)]  # the request's own limit
 
     def __post_init__(self) -> None:
         if len(self.pcm) % (2 * self.channels):
