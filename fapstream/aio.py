@@ -1,0 +1,133 @@
+"""asyncio twin of ``fapstream.transport.Subscriber``: same names, same signatures, awaitable.
+
+>>> async def main():                                        # doctest: +SKIP
+...     async with Subscriber("tcp://127.0.0.1:5570", stream="default") as sub:
+...         async for msg in sub:
+...             print(msg)
+
+Decoding, ``seq`` gap counting (``dropped``), malformed payloads
+(``malformed``; raised only with ``strict=True``) and the lost detection
+(a local ``Lost`` and a neutral frame after 750 ms of silence on ``clock``)
+are the very same code as the sync class (``SubscriberCore``); only the
+waiting differs.
+
+Next: ``fapstream.transport`` (the sync classes and the Publisher).
+"""
+from __future__ import annotations
+
+import time
+from typing import Any, AsyncIterator, Callable
+
+import zmq
+import zmq.asyncio
+
+from .errors import TransportError
+from .transport import LOST_AFTER_NS, SubscriberCore, _make_sub
+from .wire import CHANNELS, MAX_DATA_MESSAGE
+
+__all__ = ["Subscriber"]
+
+
+class Subscriber:
+    """Receive one stream in asyncio (see ``fapstream.transport.Subscriber`` for the parameters)."""
+
+    def __init__(self, endpoint: str = "tcp://127.0.0.1:5570", stream: str = "default", *,
+                 channels: tuple[str, ...] = CHANNELS, timeout_ms: int | None = None,
+                 strict: bool = False, lost_after_ns: int = LOST_AFTER_NS,
+                 clock: Callable[[], int] = time.monotonic_ns,
+                 curve_server_key: bytes | None = None, max_msg_size: int = MAX_DATA_MESSAGE,
+                 context: zmq.asyncio.Context | None = None) -> None:
+        self.endpoint = endpoint
+        self.timeout_ms = timeout_ms
+        self._core = SubscriberCore(stream, strict=strict, lost_after_ns=lost_after_ns, clock=clock)
+        self._closed = True
+        self._sock = _make_sub(context or zmq.asyncio.Context.instance(), zmq.asyncio.Socket,
+                               endpoint, stream, channels, curve_server_key, max_msg_size)
+        self._closed = False
+
+    stream = property(lambda self: self._core.stream)
+    dropped = property(lambda self: self._core.dropped, doc="messages missing from seq gaps")
+    malformed = property(lambda self: self._core.malformed, doc="payloads that did not decode")
+    received = property(lambda self: self._core.received)
+    hello = property(lambda self: self._core.hello, doc="the last Hello received")
+
+    def stats(self) -> dict:
+        return self._core.stats()
+
+    async def recv_raw(self, timeout_ms: int | None = None) -> tuple[int, bytes, bytes] | None:
+        """One message undecoded: ``(recv_ns, topic, payload)`` or None on timeout."""
+        if self._closed:
+            raise TransportError("subscriber is closed")
+        if timeout_ms is not None and not await self._sock.poll(timeout_ms, zmq.POLLIN):
+            return None
+        parts = await self._sock.recv_multipart()
+        recv_ns = self._core.touch()
+        if len(parts) != 2:
+            self._core.malformed += 1
+            return None
+        return recv_ns, parts[0], parts[1]
+
+    async def recv(self, timeout_ms: int | None = None) -> Any | None:
+        """The next message (or local ``Lost`` / neutral frame), None after *timeout_ms*."""
+        if self._closed:
+            raise TransportError("subscriber is closed")
+        core = self._core
+        sock = self._sock
+        deadline = None if timeout_ms is None else time.monotonic_ns() + timeout_ms * 1_000_000
+        wait_ms = 0
+        while True:
+            local = core.pop_pending()
+            if local is not None:
+                return local
+            if await sock.poll(wait_ms, zmq.POLLIN):
+                msg = core.on_raw(await sock.recv_multipart())
+                if msg is not None:
+                    return msg
+                wait_ms = 0
+                continue
+            local = core.check_lost()
+            if local is not None:
+                return local
+            wait_ms = -(-core.wait_ns() // 1_000_000)
+            if deadline is not None:
+                left_ns = deadline - time.monotonic_ns()
+                if left_ns <= 0:
+                    return None
+                wait_ms = min(wait_ms, -(-left_ns // 1_000_000))
+
+    def __aiter__(self) -> AsyncIterator[Any]:
+        return self._iterate()
+
+    async def _iterate(self) -> AsyncIterator[Any]:
+        while not self._closed:
+            msg = await self.recv(self.timeout_ms)
+            if msg is None:
+                return
+            yield msg
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def close(self) -> None:
+        if not self._closed:
+            self._closed = True
+            self._sock.close(0)
+
+    async def __aenter__(self) -> "Subscriber":
+        return self
+
+    async def __aexit__(self, *exc: Any) -> None:
+        self.close()
+
+    def __enter__(self) -> "Subscriber":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        c = self._core
+        return (f"<aio.Subscriber {self.endpoint} stream={c.stream!r} "
+                f"{'closed' if self._closed else 'open'} received={c.received} "
+                f"dropped={c.dropped} malformed={c.malformed}>")
