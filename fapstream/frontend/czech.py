@@ -1,0 +1,307 @@
+"""Czech grapheme-to-phoneme conversion: rule tables (data) and a small rule engine.
+
+Output symbols are the Czech set of DESIGN §3 (``fapstream.phones``). Two stages:
+
+1. **Word rules** (``WORD_RULES``): ordered letter-to-sound rewrite rules
+   ``(letters, phones, left, right, rule)`` in the classic SPE / NRL style: at
+   each letter the first rule whose letters match and whose left/right letter
+   contexts (regular expressions, anchored at the match) hold wins. Loanword
+   stems that keep d, t, n hard before i/í/ě are a data list
+   (``HARD_DTN_PATTERNS``); prefixes that take a glottal stop before a vowel are
+   ``GLOTTAL_PREFIXES`` with their exceptions.
+2. **Phrase rules** (``apply_phrase_rules``), across word boundaries inside a
+   phrase: glottal stops before word-initial vowels, regressive voicing
+   assimilation over whole obstruent clusters (v and ř are targets, never
+   triggers; h triggers), final devoicing before a pause, a glottal stop and
+   (except for proclitic prepositions) before a sonorant-initial word,
+   ř devoicing, nasal place assimilation.
+
+    >>> " ".join(word_phones("dětský"))
+    'D e t s k I'
+    >>> " ".join(phrase_phones(["v", "okně"]))
+    'f ? o k ~ e'
+
+Choices that are documented in ``docs/frontend.md``: Bohemian [sx] for
+word-internal s+h (``shoda`` → ``s x o d a``); a glide j between i/í and a
+following vowel (``rádio`` → ``r A D i j o``); geminate letters kept as two
+phones only across a prefix boundary.
+
+Next: ``fapstream.frontend.numbers`` (digits, abbreviations), ``fapstream.frontend``
+(``text_to_utterance``).
+"""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from typing import Iterable, Sequence
+
+__all__ = ["WORD_RULES", "HARD_DTN_PATTERNS", "GLOTTAL_PREFIXES", "NO_GLOTTAL_PREFIX_STEMS",
+           "PREPOSITIONS", "VOWEL_LETTERS", "LETTERS", "word_phones", "phrase_phones",
+           "apply_phrase_rules", "Word"]
+
+# Letters the Czech front end reads (lower case). ä/ö/ü/ß occur in German
+# names and are read the Czech way (e, e, i, s); anything else is "unknown".
+LETTERS = frozenset("aábcčdďeéěfghiíjklmnňoópqrřsštťuúůvwxyýzžäöüß")
+VOWEL_LETTERS = frozenset("aáeéěiíoóuúůyýäöü")
+_V = "[aáeéěiíoóuúůyýäöü]"  # regex class of vowel letters
+
+# ---------------------------------------------------------------- word rules
+# (letters, phones, left context, right context, rule name)
+# Contexts are regexes over the *letters* of the word: left is matched against
+# the text before the match (anchored at its end), right against the text after
+# (anchored at its start); "" = any. Order matters: first match wins, so
+# exceptions come before the rules they override. Phones are space-separated.
+WORD_RULES: tuple[tuple[str, str, str, str, str], ...] = (
+    # digraphs first
+    ("ch", "x", "", "", "digraph ch"),
+    ("dž", "Q", "", "", "digraph dž"),
+    # d+z across the prefixes pod-/nad-/od-/před- is two phones (podzim, nadzvukový, odznak)
+    ("d", "d", r"^(?:po|na|o|pře)$", "^z", "prefix d+z"),
+    ("dz", "q", "", "", "digraph dz"),
+    ("au", "@", "", "", "diphthong au"),
+    ("ou", "%", "", "", "diphthong ou"),
+    ("eu", "&", "", "", "diphthong eu"),
+    # ex + vowel at the word start is voiced [egz] (existence, exotický, exil)
+    ("x", "g z", "^e$", f"^{_V}", "ex+vowel"),
+    ("x", "k s", "", "", "x = ks"),
+    ("q", "k v", "", "", "q = kv"),
+    ("w", "v", "", "", "w = v"),
+    # d, t, n + ě/i/í are palatal ď, ť, ň (HARD_DTN_PATTERNS are checked first)
+    ("dě", "D e", "", "", "dě"),
+    ("tě", "T e", "", "", "tě"),
+    ("ně", "~ e", "", "", "ně"),
+    ("d", "D", "", "^[ií]", "di/dí"),
+    ("t", "T", "", "^[ií]", "ti/tí"),
+    ("n", "~", "", "^[ií]", "ni/ní"),
+    # b, p, v, f + ě = labial + j e; m + ě = m ň e
+    ("ě", "j e", "[bpvf]$", "", "labial+ě"),
+    ("ě", "~ e", "m$", "", "mě"),
+    ("ě", "e", "", "", "ě"),
+    # i/í (and y/ý) before a vowel: hiatus glide j (rádio, Marie, dialog)
+    ("i", "i j", "", f"^{_V}", "hiatus i+V"),
+    ("í", "I j", "", f"^{_V}", "hiatus í+V"),
+    ("y", "i j", "", f"^{_V}", "hiatus i+V"),
+    # doubled letters inside a word are one phone (cenný, dcerra is not Czech)
+    ("nn", "n", "", "", "geminate nn"),
+    ("ss", "s", "", "", "geminate ss"),
+    ("tt", "t", "", "", "geminate tt"),
+    ("ll", "l", "", "", "geminate ll"),
+    ("mm", "m", "", "", "geminate mm"),
+    # single letters
+    ("a", "a", "", "", "letter"), ("á", "A", "", "", "letter"), ("b", "b", "", "", "letter"),
+    ("c", "c", "", "", "letter"), ("č", "C", "", "", "letter"), ("d", "d", "", "", "letter"),
+    ("ď", "D", "", "", "letter"), ("e", "e", "", "", "letter"), ("é", "E", "", "", "letter"),
+    ("f", "f", "", "", "letter"), ("g", "g", "", "", "letter"), ("h", "h", "", "", "letter"),
+    ("i", "i", "", "", "letter"), ("í", "I", "", "", "letter"), ("j", "j", "", "", "letter"),
+    ("k", "k", "", "", "letter"), ("l", "l", "", "", "letter"), ("m", "m", "", "", "letter"),
+    ("n", "n", "", "", "letter"), ("ň", "~", "", "", "letter"), ("o", "o", "", "", "letter"),
+    ("ó", "O", "", "", "letter"), ("p", "p", "", "", "letter"), ("r", "r", "", "", "letter"),
+    ("ř", "R", "", "", "letter"), ("s", "s", "", "", "letter"), ("š", "S", "", "", "letter"),
+    ("t", "t", "", "", "letter"), ("ť", "T", "", "", "letter"), ("u", "u", "", "", "letter"),
+    ("ú", "U", "", "", "letter"), ("ů", "U", "", "", "letter"), ("v", "v", "", "", "letter"),
+    ("y", "i", "", "", "letter"), ("ý", "I", "", "", "letter"), ("z", "z", "", "", "letter"),
+    ("ž", "Z", "", "", "letter"),
+    ("ä", "e", "", "", "foreign letter"), ("ö", "e", "", "", "foreign letter"),
+    ("ü", "i", "", "", "foreign letter"), ("ß", "s", "", "", "foreign letter"),
+)
+
+# Loanword patterns in which d, t, n stay hard before i/í/ě: Czech reads most
+# Latin/Greek/international words with hard di, ti, ni (aktivní, diskuse,
+# technika) and native ones soft (ticho, dílo, nic). Regexes over the lower-case
+# word; the d/t/n a match starts with is hard (lookbehinds give left context). Chosen from counts of the MFA
+# dictionary (docs/frontend.md), each one hard in >= 70 % of the words it hits;
+# native suffixes like -tivý (poctivý) and -nický (hornický) are left soft.
+HARD_DTN_PATTERNS: tuple[str, ...] = (
+    r"tick", r"tik", r"tiv[niuao]", r"tism", r"tist", r"titu", r"tifi", r"tiz[oau]",
+    r"tic[ikeí]", r"ting", r"tion", r"tie$", r"tii", r"tiér", r"(?<=tech)ni", r"niko",
+    r"(?<=niko)tin", r"dis", r"dia", r"dio", r"dip", r"dir", r"dif", r"dig", r"dikt",
+    r"dik[aceo]", r"dick", r"die", r"dii", r"dium", r"dita", r"(?<=me)di", r"(?<=au)di",
+    r"(?<=ra)di", r"(?<=stu)di", r"(?<=kan)di", r"nist", r"nism", r"niz[oau]", r"nie$",
+    r"nii", r"(?<=^u)ni", r"(?<=^mi)ni", r"(?<=ge)ni", r"(?<=iro)ni", r"(?<=harmo)ni",
+    r"(?<=mecha)ni", r"(?<=orga)ni", r"(?<=^an)ti", r"(?<=mul)ti", r"(?<=aka)de",
+)
+
+# Prefixes that end in a vowel; before a vowel-initial stem the boundary gets a
+# glottal stop (na-učit -> n a ? u C i t), which also keeps the vowels apart
+# (no diphthong au/ou/eu across it). Consonant-final prefixes (od-, nad-, pod-,
+# ob-, roz-) are left out: od+e, ob+e ... are mostly *not* boundaries (obec,
+# obor, podaný, rozum), and where they are, speakers vary.
+GLOTTAL_PREFIXES: tuple[str, ...] = (
+    "spolu", "proti", "mimo", "pře", "při", "pro", "na", "po", "za", "do", "ne", "vy", "vý",
+)
+# Word starts where a listed prefix is not a prefix (or the vowels form a
+# diphthong anyway): pouze, pouto, doufat, proud, neutrální, poezie, naivní.
+NO_GLOTTAL_PREFIX_STEMS: tuple[str, ...] = (
+    "pouz", "pout", "pouh", "pouš", "pouť", "poup", "pouli", "poust", "doufa", "douš",
+    "proud", "prout", "neur", "neut", "neon", "neo", "poez", "poet", "poem", "naiv",
+    "zauš", "nauš", "naos", "proa", "proe", "proi", "douč", "neum", "vyo", "poi", "noe",
+    "doem",
+)
+
+# One-syllable and non-syllabic prepositions: proclitic, they form one
+# phonological word with the next word, so their final obstruent is not
+# devoiced before a sonorant (od mámy -> o d m A m i, v lese -> v l e s e);
+# before a voiced/voiceless obstruent they assimilate like any cluster.
+PREPOSITIONS = frozenset({
+    "v", "ve", "z", "ze", "k", "ke", "ku", "s", "se", "od", "ode", "nad", "nade", "pod",
+    "pode", "před", "přede", "přes", "bez", "do", "na", "po", "o", "u", "za", "pro", "při",
+})
+
+# ---------------------------------------------------------------- phone classes
+# Voicing pairs of the obstruents (voiceless, voiced). ch pairs with voiced [ɣ]
+# (G) for assimilation; h [ɦ] devoices to ch (x). ř (R/^) is handled apart.
+_PAIRS = (("p", "b"), ("t", "d"), ("T", "D"), ("k", "g"), ("s", "z"), ("S", "Z"),
+          ("c", "q"), ("C", "Q"), ("x", "G"), ("f", "v"))
+_TO_VOICED = {vl: vd for vl, vd in _PAIRS}
+_TO_VOICELESS = {vd: vl for vl, vd in _PAIRS} | {"h": "x"}
+_VOICELESS_OBS = frozenset(_TO_VOICED) | {"^", "?"}
+_VOICED_OBS = frozenset(_TO_VOICELESS) | {"R"}
+# v and ř never make the preceding obstruent voiced (tvůj, kvůli, tři, dřevo);
+# the glottal stop makes it voiceless (v okně -> f ? o k ~ e).
+_NON_TRIGGERS = frozenset({"v", "R", "^"})
+_VOWELS = frozenset("aAeEiIoOuU@%&")
+_PAUSE = "#"
+
+
+@dataclass(frozen=True)
+class Word:
+    """One orthographic word of a phrase and its underlying phones (before phrase rules)."""
+
+    text: str
+    phones: tuple[str, ...]
+    preposition: bool
+
+
+_HARD_RES = tuple(re.compile(p) for p in HARD_DTN_PATTERNS)
+
+
+def _hard_positions(word: str) -> set[int]:
+    """Indices of d/t/n letters that stay hard because they sit inside a loan pattern."""
+    hard = set()
+    for rx in _HARD_RES:
+        for m in rx.finditer(word):
+            hard.add(m.start())
+    return hard
+
+
+_COMPILED = tuple((letters, phones.split(), re.compile(f"(?:{left})$") if left else None,
+                   re.compile(right) if right else None, rule)
+                  for letters, phones, left, right, rule in WORD_RULES)
+
+
+def _letters_to_phones(word: str) -> list[str]:
+    hard = _hard_positions(word)
+    out: list[str] = []
+    i = 0
+    while i < len(word):
+        if i in hard:  # loanword d/t/n: hard consonant; ě after it is plain e
+            out.append(word[i])
+            i += 1
+            if i < len(word) and word[i] == "ě":
+                out.append("e")
+                i += 1
+            continue
+        for letters, phones, left, right, _rule in _COMPILED:
+            if not word.startswith(letters, i):
+                continue
+            if left is not None and not left.search(word[:i]):
+                continue
+            if right is not None and not right.match(word[i + len(letters):]):
+                continue
+            out.extend(phones)
+            i += len(letters)
+            break
+        else:
+            raise ValueError(f"no Czech rule reads {word[i]!r} in {word!r}")
+    return out
+
+
+def _split_prefix(word: str) -> tuple[str, str] | None:
+    for stem in NO_GLOTTAL_PREFIX_STEMS:
+        if word.startswith(stem):
+            return None
+    for prefix in GLOTTAL_PREFIXES:
+        rest = word[len(prefix):]
+        if word.startswith(prefix) and rest and rest[0] in VOWEL_LETTERS and rest[0] != "ě" \
+                and len(rest) >= 2:
+            return prefix, rest
+    return None
+
+
+def word_phones(word: str) -> list[str]:
+    """Underlying phones of one lower-case word (word rules only, no phrase rules).
+
+    A prefix boundary before a vowel gets its glottal stop here; the glottal
+    stop before a word-initial vowel is a phrase rule.
+    """
+    split = _split_prefix(word)
+    if split:
+        return _letters_to_phones(split[0]) + ["?"] + word_phones(split[1])
+    phones = _letters_to_phones(word)
+    # s + h inside a word: Bohemian [sx] (progressive devoicing of h), not Moravian [zɦ]
+    for k in range(1, len(phones)):
+        if phones[k] == "h" and phones[k - 1] == "s":
+            phones[k] = "x"
+    return phones
+
+
+def apply_phrase_rules(words: Sequence[Word]) -> list[str]:
+    """Phones of one phrase (no pauses inside) after the cross-word rules.
+
+    The phrase is taken to end in a pause (final devoicing applies to its
+    last obstruent).
+    """
+    seq: list[str] = []
+    word_of: list[int] = []
+    for w_index, w in enumerate(words):
+        phones = list(w.phones)
+        if phones and phones[0] in _VOWELS:  # glottal stop before a word-initial vowel
+            phones.insert(0, "?")
+        seq.extend(phones)
+        word_of.extend([w_index] * len(phones))
+    n = len(seq)
+    # regressive voicing, right to left, so whole clusters follow their last member
+    for i in range(n - 1, -1, -1):
+        ph = seq[i]
+        right = seq[i + 1] if i + 1 < n else _PAUSE
+        cross = i + 1 >= n or word_of[i + 1] != word_of[i]
+        if ph in ("R", "^"):
+            seq[i] = "^" if right == _PAUSE or right in _VOICELESS_OBS else "R"
+            continue
+        if ph not in _TO_VOICED and ph not in _TO_VOICELESS:
+            continue
+        if right == _PAUSE or right == "?":
+            voiced = False
+        elif right in _VOICELESS_OBS and right not in _NON_TRIGGERS:
+            voiced = False
+        elif right in _VOICED_OBS and right not in _NON_TRIGGERS:
+            voiced = True
+        elif cross and not words[word_of[i]].preposition:
+            voiced = False  # word-final devoicing before a sonorant/v/ř-initial word
+        else:
+            continue  # before a sonorant, vowel, v or ř inside the word: underlying voicing
+        if voiced:
+            seq[i] = _TO_VOICED.get(ph, ph)
+        else:
+            seq[i] = _TO_VOICELESS.get(ph, ph)
+    # ř after a voiceless consonant of its own word is voiceless (tři, při, křída)
+    for i in range(1, n):
+        if seq[i] == "R" and word_of[i - 1] == word_of[i] and seq[i - 1] in _VOICELESS_OBS \
+                and seq[i - 1] != "?":
+            seq[i] = "^"
+    # nasal place assimilation: n -> ŋ before k/g, m -> ɱ before f/v
+    for i in range(n - 1):
+        if seq[i] == "n" and seq[i + 1] in ("k", "g"):
+            seq[i] = "N"
+        elif seq[i] == "m" and seq[i + 1] in ("f", "v"):
+            seq[i] = "M"
+    return seq
+
+
+def make_words(texts: Iterable[str]) -> list[Word]:
+    return [Word(t, tuple(word_phones(t)), t in PREPOSITIONS) for t in texts]
+
+
+def phrase_phones(words: Iterable[str]) -> list[str]:
+    """Phones of a phrase given as lower-case words (word and phrase rules)."""
+    return apply_phrase_rules(make_words(words))
