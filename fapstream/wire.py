@@ -474,6 +474,9 @@ _MISSING = re.compile(r"^Object missing required field `([^`]*)`$")
 
 def _describe(msg: str) -> str:
     # msgspec says e.g. "Expected `int`, got `str` - at `$.seq`"; put the field first.
+    key = re.match(r"^(.*) - at `key` in `(.*)`$", msg, re.S)  # a bad map key
+    if key:
+        return f"{key.group(2)}: map key: {key.group(1)}"
     m = re.match(r"^(.*) - at `(.*)`$", msg, re.S)
     where, what = (m.group(2), m.group(1)) if m else ("$", msg)
     if what.startswith("$"):        # our own __post_init__ messages name their field
