@@ -1,0 +1,349 @@
+"""Coarticulation models: the two kinds, their shipped defaults and ``model.json``.
+
+``load_model("targets" | "cm" | PATH, lang)`` returns a model; a kind name
+gives the shipped knowledge-set default (DESIGN §5.5):
+
+* ``targets``: the context-free target table (``fapstream.coart.targets``), one
+  knot per segment at its centre (two knots, at the hold edges, for p b m f v),
+  joined by monotone cubic Hermite interpolation;
+* ``cm``: Cohen–Massaro with the same targets, α = 1 and θ← = θ→ = 2 / the
+  phone's typical duration (dominance falls to 1/e half a typical segment
+  away), c = 1, τ measured from the segment start (``t_offset_rel = −0.5``).
+
+Both then pass ``fapstream.coart.invariants.enforce`` (DESIGN §5.3). Trained
+files (``fapstream train``) hold per-phone values for the parameters they were
+trained on; every phone or parameter a file lacks falls back to the default.
+
+File format (``save`` / ``load``)::
+
+    {"format": "fapstream-model", "version": 1, "kind": "cm" | "targets",
+     "lang": "cs", "params": [names trained], "settings": {...},
+     "phones": {phone: {param: value}}                      # targets
+               {phone: {param: {"T", "alpha", "theta_back", "theta_fwd"}}}  # cm
+     "trees": {"features": [names], "knot_rel": 0.5,
+               "by_phone": {phone: {param: {feature, threshold, left, right, value}}}},
+     "trained_on": {...}}
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from ..artic import ARTIC_PARAMS
+from ..errors import ConfigError, FileFormatError
+from ..phones import inventory
+from ..utterance import Utterance
+from . import cm as cmm
+from . import targets as tg
+from .hermite import pchip
+from .invariants import hold_ns
+from .selection import Forest, Tree, feature_names, features
+
+__all__ = ["KINDS", "FORMAT", "VERSION", "Model", "TargetsModel", "CMModel", "load_model",
+           "default_model", "save_model"]
+
+FORMAT = "fapstream-model"
+VERSION = 1
+KINDS = ("targets", "cm")
+_P = len(ARTIC_PARAMS)
+_PIDX = {p: i for i, p in enumerate(ARTIC_PARAMS)}
+_CM_KEYS = ("T", "alpha", "theta_back", "theta_fwd")
+
+
+class Model:
+    """Common part: kind, language, per-phone arrays over the whole inventory."""
+
+    kind = ""
+
+    def __init__(self, lang: str, params: tuple[str, ...] = (), trained_on: Mapping | None = None,
+                 source: str | None = None):
+        inventory(lang)  # KeyError for an unknown language
+        self.lang = lang
+        self.params = tuple(params)
+        self.trained_on = dict(trained_on or {})
+        self.source = source  # path, or None for a shipped default
+        self.phones = inventory(lang)
+        self.index = {p: i for i, p in enumerate(self.phones)}
+        self.T = np.array([tg.targets(lang, p) for p in self.phones])  # (V, P)
+        self.rules = [tg.rule(lang, p) for p in self.phones]
+
+    def _idx(self, utt: Utterance) -> np.ndarray:
+        if utt.lang != self.lang:
+            raise ConfigError(f"the {self.kind} model is for lang {self.lang!r}, the utterance "
+                              f"is {utt.lang!r}")
+        try:
+            return np.array([self.index[s.phone] for s in utt.segments], dtype=np.int64)
+        except KeyError as e:
+            raise ConfigError(f"phone {e.args[0]!r} is not a {self.lang} phone "
+                              f"(known: {' '.join(self.phones)})") from None
+
+    def raw(self, utt: Utterance, t_ns: np.ndarray, fps: float) -> tuple[np.ndarray, np.ndarray]:
+        """Trajectory before the §5.3 projection: (values (n, P), tuck target per segment)."""
+        raise NotImplementedError
+
+    def table(self) -> dict[str, dict[str, Any]]:
+        """Per-phone values, as the model file's ``phones`` would hold them."""
+        raise NotImplementedError
+
+    def to_json(self) -> dict:
+        return {"format": FORMAT, "version": VERSION, "kind": self.kind, "lang": self.lang,
+                "params": list(self.params), "settings": self.settings(),
+                "phones": self.table(), "trained_on": self.trained_on}
+
+    def settings(self) -> dict:
+        return {}
+
+    def __repr__(self) -> str:
+        where = self.source or "default"
+        return f"{type(self).__name__}(lang={self.lang!r}, {where}, trained params={list(self.params)})"
+
+
+class TargetsModel(Model):
+    """Target selection: knot values per segment (trees or the table) + monotone Hermite."""
+
+    kind = "targets"
+
+    def __init__(self, lang: str, *, phones: Mapping[str, Mapping[str, float]] | None = None,
+                 trees: Mapping[tuple[str, str], Tree] | None = None, knot_rel: float = 0.5,
+                 **kw):
+        super().__init__(lang, **kw)
+        for ph, vals in (phones or {}).items():
+            for param, v in vals.items():
+                self.T[self.index[ph], _PIDX[param]] = float(v)
+        self.knot_rel = float(knot_rel)
+        self.trees = dict(trees or {})
+        self.roots = np.full((len(self.phones), _P), -1, dtype=np.int64)
+        self.forest = Forest({(ph, _PIDX[param]): t for (ph, param), t in self.trees.items()})
+        for (ph, pi), root in self.forest.roots.items():
+            self.roots[self.index[ph], pi] = root
+        self.tree_params = sorted({_PIDX[param] for (_, param) in self.trees})
+
+    def knots(self, utt: Utterance) -> np.ndarray:
+        """Knot value per segment and parameter (S, P): trees where trained, else the table."""
+        idx = self._idx(utt)
+        vals = self.T[idx].copy()
+        if self.tree_params and len(idx):
+            start = np.array([s.start_ns for s in utt.segments])
+            dur = np.array([s.dur_ns for s in utt.segments])
+            X = features(self.lang, utt.phones, start, dur, self.tree_params)
+            roots = self.roots[idx][:, self.tree_params]
+            pred = self.forest.evaluate(X, roots)
+            sub = vals[:, self.tree_params]
+            vals[:, self.tree_params] = np.where(np.isnan(pred), sub, pred)
+        return vals
+
+    def raw(self, utt, t_ns, fps):
+        idx = self._idx(utt)
+        vals = self.knots(utt)
+        hold = hold_ns(fps)
+        xs, ys = [0.0], [np.zeros(_P)]
+        for k, seg in enumerate(utt.segments):
+            if seg.dur_ns <= 0:
+                continue
+            r = self.rules[idx[k]]
+            if r is None:
+                xs.append(seg.start_ns + self.knot_rel * seg.dur_ns)
+                ys.append(vals[k])
+                continue
+            c = seg.start_ns + seg.dur_ns / 2
+            half = min(hold / 2, 0.45 * seg.dur_ns)
+            if r == "neutral":
+                half = max(half, min(seg.dur_ns / 2 - 150e6, 0.45 * seg.dur_ns))
+            xs += [c - half, c + half]
+            ys += [vals[k], vals[k]]
+        end = max(float(utt.duration_ns), xs[-1] + 1.0)
+        xs.append(end)
+        ys.append(np.zeros(_P))
+        x = np.asarray(xs)
+        keep = np.concatenate([[True], np.diff(x) > 0])
+        z = pchip(x[keep] / 1e9, np.asarray(ys)[keep], np.asarray(t_ns, dtype=np.float64) / 1e9)
+        return z, vals[:, _PIDX["lower_lip_tuck"]]
+
+    def table(self):
+        return {ph: {p: float(self.T[i, j]) for j, p in enumerate(ARTIC_PARAMS)}
+                for i, ph in enumerate(self.phones)}
+
+    def settings(self):
+        return {"knot_rel": self.knot_rel}
+
+    def to_json(self):
+        d = super().to_json()
+        if self.trees:
+            by_phone: dict = {}
+            for (ph, param), t in self.trees.items():
+                by_phone.setdefault(ph, {})[param] = t.to_json()
+            d["trees"] = {"features": list(feature_names(self.lang)), "knot_rel": self.knot_rel,
+                          "by_phone": by_phone}
+        return d
+
+
+class CMModel(Model):
+    """Cohen–Massaro dominance model with the §5.3 clamps."""
+
+    kind = "cm"
+    RAMP_NS = 30_000_000  # C¹ clamp ramps for closure/tuck (DESIGN §5.3)
+
+    def __init__(self, lang: str, *, phones: Mapping[str, Mapping[str, Mapping[str, float]]] | None = None,
+                 c: float = 1.0, t_offset_rel: float = -0.5, **kw):
+        super().__init__(lang, **kw)
+        V = len(self.phones)
+        self.alpha = np.ones((V, _P))
+        typ = np.array([tg.typical_dur_ns(lang, p) for p in self.phones], dtype=np.float64) / 1e9
+        self.theta_b = np.tile((2.0 / typ)[:, None], (1, _P))
+        self.theta_f = self.theta_b.copy()
+        for ph, byp in (phones or {}).items():
+            i = self.index[ph]
+            for param, d in byp.items():
+                j = _PIDX[param]
+                self.T[i, j] = float(d["T"])
+                self.alpha[i, j] = float(d["alpha"])
+                self.theta_b[i, j] = float(d["theta_back"])
+                self.theta_f[i, j] = float(d["theta_fwd"])
+        self.c = float(c)
+        self.t_offset_rel = float(t_offset_rel)
+
+    def segarrays(self, utt: Utterance) -> cmm.SegArrays:
+        idx = self._idx(utt)
+        start = np.array([s.start_ns for s in utt.segments], dtype=np.float64) / 1e9
+        dur = np.array([s.dur_ns for s in utt.segments], dtype=np.float64) / 1e9
+        return cmm.SegArrays.build(start, dur, idx, self.t_offset_rel)
+
+    def raw(self, utt, t_ns, fps):
+        idx = self._idx(utt)
+        t_s = np.asarray(t_ns, dtype=np.float64) / 1e9
+        if not len(idx):
+            return np.zeros((t_s.shape[0], _P)), np.zeros(0)
+        seg = self.segarrays(utt)
+        z = cmm.forward(seg, self.T, self.alpha, self.theta_b, self.theta_f, t_s, self.c,
+                        margin_s=1.0 / fps)
+        # C¹ clamps: blend to the segment's own target over the hold, 30 ms smoothstep ramps
+        hold = hold_ns(fps) / 1e9
+        ramp = self.RAMP_NS / 1e9
+        for k, seg_ in enumerate(utt.segments):
+            r = self.rules[idx[k]]
+            if r not in ("closure", "tuck"):
+                continue
+            col = _PIDX["lip_open" if r == "closure" else "lower_lip_tuck"]
+            c = (seg_.start_ns + seg_.dur_ns / 2) / 1e9
+            lo, hi = np.searchsorted(t_s, [c - hold / 2 - ramp, c + hold / 2 + ramp])
+            if hi <= lo:
+                continue
+            d = np.maximum(np.abs(t_s[lo:hi] - c) - hold / 2, 0.0) / ramp
+            s = np.clip(1.0 - d, 0.0, 1.0)
+            w = s * s * (3 - 2 * s)
+            z[lo:hi, col] = (1 - w) * z[lo:hi, col] + w * self.T[idx[k], col]
+        return z, self.T[idx, _PIDX["lower_lip_tuck"]]
+
+    def table(self):
+        return {ph: {p: {"T": float(self.T[i, j]), "alpha": float(self.alpha[i, j]),
+                         "theta_back": float(self.theta_b[i, j]),
+                         "theta_fwd": float(self.theta_f[i, j])}
+                     for j, p in enumerate(ARTIC_PARAMS)} for i, ph in enumerate(self.phones)}
+
+    def settings(self):
+        return {"c": self.c, "t_offset_rel": self.t_offset_rel}
+
+
+_DEFAULTS: dict = {}
+
+
+def default_model(kind: str, lang: str = "cs") -> Model:
+    """The shipped knowledge-set model of ``kind`` for ``lang`` (cached)."""
+    if kind not in KINDS:
+        raise ConfigError(f"model kind must be one of {', '.join(KINDS)}, got {kind!r}")
+    key = (kind, lang)
+    if key not in _DEFAULTS:
+        _DEFAULTS[key] = TargetsModel(lang) if kind == "targets" else CMModel(lang)
+    return _DEFAULTS[key]
+
+
+def load_model(model: "str | os.PathLike | Model" = "targets", lang: str = "cs") -> Model:
+    """A kind name (shipped default for ``lang``), a path to ``model.json``, or a Model."""
+    if isinstance(model, Model):
+        return model
+    if isinstance(model, str) and model in KINDS:
+        return default_model(model, lang)
+    path = Path(model)
+    if not path.exists():
+        raise ConfigError(f"--model must be one of {', '.join(KINDS)} or a model.json path; "
+                          f"{str(model)!r} is neither")
+    return load(path)
+
+
+def _check(cond: bool, path: Path, msg: str) -> None:
+    if not cond:
+        raise FileFormatError(msg, path=str(path))
+
+
+def load(path: "str | os.PathLike") -> Model:
+    """Read a ``model.json`` (``FileFormatError`` naming the field on any problem)."""
+    path = Path(path)
+    try:
+        d = json.loads(path.read_text(encoding="utf-8"))
+    except json.JSONDecodeError as e:
+        raise FileFormatError(f"not JSON: {e.msg}", path=str(path), line=e.lineno) from e
+    _check(isinstance(d, dict), path, "top level must be an object")
+    _check(d.get("format") == FORMAT, path, f"format: expected {FORMAT!r}, got {d.get('format')!r}")
+    _check(d.get("version") == VERSION, path, f"version: expected {VERSION}, got {d.get('version')!r}")
+    kind = d.get("kind")
+    _check(kind in KINDS, path, f"kind: expected one of {KINDS}, got {kind!r}")
+    lang = d.get("lang")
+    try:
+        inv = set(inventory(lang))
+    except (KeyError, TypeError):
+        raise FileFormatError(f"lang: unknown language {lang!r}", path=str(path)) from None
+    params = d.get("params", [])
+    _check(isinstance(params, list) and all(p in _PIDX for p in params), path,
+           f"params: names must be among {', '.join(ARTIC_PARAMS)}, got {params!r}")
+    phones = d.get("phones", {})
+    _check(isinstance(phones, dict), path, "phones: must be an object")
+    settings = d.get("settings", {}) or {}
+    for ph, byp in phones.items():
+        _check(ph in inv, path, f"phones.{ph}: not a {lang} phone")
+        _check(isinstance(byp, dict), path, f"phones.{ph}: must be an object")
+        for param, v in byp.items():
+            _check(param in _PIDX, path, f"phones.{ph}.{param}: unknown parameter")
+            if kind == "cm":
+                _check(isinstance(v, dict) and all(k in v for k in _CM_KEYS), path,
+                       f"phones.{ph}.{param}: needs {', '.join(_CM_KEYS)}")
+                for k in _CM_KEYS:
+                    x = v[k]
+                    ok = isinstance(x, (int, float)) and math.isfinite(x) and (k == "T" or x > 0)
+                    _check(ok, path, f"phones.{ph}.{param}.{k}: {x!r} must be a finite number"
+                                     + ("" if k == "T" else " > 0"))
+            else:
+                _check(isinstance(v, (int, float)) and math.isfinite(v), path,
+                       f"phones.{ph}.{param}: {v!r} is not a finite number")
+    common = dict(lang=lang, params=tuple(params), trained_on=d.get("trained_on"), source=str(path))
+    if kind == "cm":
+        return CMModel(phones=phones, c=float(settings.get("c", 1.0)),
+                       t_offset_rel=float(settings.get("t_offset_rel", -0.5)), **common)
+    trees = {}
+    tr = d.get("trees")
+    if tr:
+        names = tr.get("features")
+        _check(names == list(feature_names(lang)), path,
+               "trees.features: the feature set differs from this version's; retrain the model")
+        for ph, byp in tr.get("by_phone", {}).items():
+            _check(ph in inv, path, f"trees.by_phone.{ph}: not a {lang} phone")
+            for param, t in byp.items():
+                _check(param in _PIDX, path, f"trees.by_phone.{ph}.{param}: unknown parameter")
+                try:
+                    tree = Tree.from_json(t, where=f"trees.by_phone.{ph}.{param}")
+                except ValueError as e:
+                    raise FileFormatError(str(e), path=str(path)) from e
+                _check(int(tree.feature.max()) < len(names), path,
+                       f"trees.by_phone.{ph}.{param}: feature index out of range")
+                trees[(ph, param)] = tree
+    return TargetsModel(phones=phones, trees=trees,
+                        knot_rel=float(settings.get("knot_rel", 0.5)), **common)
+
+
+def save_model(model: Model, path: "str | os.PathLike") -> None:
+    """Write ``model`` as ``model.json`` (UTF-8, indented)."""
+    Path(path).write_text(json.dumps(model.to_json(), indent=1) + "\n", encoding="utf-8")

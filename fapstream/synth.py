@@ -1,0 +1,147 @@
+"""The one-call API: ``synthesize(text_or_utterance) -> Animation``.
+
+::
+
+    >>> from fapstream import synthesize
+    >>> anim = synthesize("Ahoj", lang="cs", fps=25)
+    >>> anim.artic.names[:2], anim.frames[0].t_ns
+    (('jaw', 'lip_open'), 0)
+
+Text goes through ``fapstream.frontend.text_to_utterance`` (``engine="rules"``
+or ``"espeak"``, which also gives audio); an ``Utterance`` is used as is (with
+``rate ≠ 1`` its timing is scaled). The coarticulation model
+(``"targets"``, ``"cm"`` or a ``model.json`` path) makes an ``ArticTrack`` with
+every DESIGN §5.3 guarantee; the gain table (``fapstream.coart.mapping``)
+makes wire ``Frame`` s. This path imports neither scikit-learn nor scipy.
+
+``Animation.messages()`` is the whole utterance as a stream would carry it
+(hello, utterance, audio chunks, frames, end), ready for
+``fapstream.consumer.feed`` or a ``Publisher``.
+"""
+from __future__ import annotations
+
+import time
+from functools import cached_property
+from typing import Callable, Iterator
+
+from .artic import ARTIC_PARAMS, TONGUE_PARAMS
+from .coart import render
+from .coart.invariants import check_rate
+from .coart.mapping import artic_to_frames
+from .coart.track import ArticTrack, check_fps
+from .utterance import AudioClip, Utterance
+from .wire import MAX_AUDIO_PCM, Audio, End, Frame, Hello, Segment, UtteranceMsg
+
+__all__ = ["Animation", "synthesize"]
+
+
+class Animation:
+    """An utterance rendered to articulatory parameters and FAP frames.
+
+    Attributes
+    ----------
+    utterance : Utterance
+    artic : ArticTrack  (``names`` = ``fapstream.artic.ARTIC_PARAMS``)
+    fps : float
+    audio : AudioClip or None
+    model : the coarticulation model used
+    frames : list of wire ``Frame`` (stream "default", utt 0, seq from 0,
+        ``pts_ns = t_ns`` = frame time, ``wall_ns`` 0); built on first access.
+    """
+
+    def __init__(self, utterance: Utterance, artic: ArticTrack, model=None):
+        self.utterance = utterance
+        self.artic = artic
+        self.fps = artic.fps
+        self.audio: AudioClip | None = utterance.audio
+        self.model = model
+
+    @cached_property
+    def frames(self) -> list[Frame]:
+        return artic_to_frames(self.artic, stream="default", utt=0, seq0=0, start_pts_ns=0,
+                               wall_clock=lambda: 0, phones=self.utterance)
+
+    @property
+    def duration_ns(self) -> int:
+        return self.utterance.duration_ns
+
+    def hello(self, stream: str = "default", session: int = 0, pts_ns: int = 0,
+              lead_ns: int = 100_000_000, wall_ns: int | None = None) -> Hello:
+        """The stream header for this animation's frames."""
+        return Hello(v=1, stream=stream, session=session, fps=float(self.fps), clock="monotonic",
+                     lead_ns=lead_ns, tongue_names=list(TONGUE_PARAMS),
+                     artic_names=list(ARTIC_PARAMS), pts_ns=pts_ns,
+                     wall_ns=time.time_ns() if wall_ns is None else wall_ns)
+
+    def messages(self, stream: str = "default", utt: int = 0, start_pts_ns: int = 0, seq0: int = 0,
+                 *, wall_clock: Callable[[], int] = time.time_ns) -> Iterator:
+        """Hello, UtteranceMsg, Audio chunks (when there is audio), Frames, End("done").
+
+        Frame and audio times are shifted by ``start_pts_ns``; frames and audio
+        chunks each count ``seq`` from ``seq0``.
+        """
+        u = self.utterance
+        yield self.hello(stream=stream, pts_ns=start_pts_ns, wall_ns=wall_clock())
+        yield UtteranceMsg(v=1, stream=stream, utt=utt, lang=u.lang, text=u.text,
+                           segments=list(u.segments), start_pts_ns=start_pts_ns)
+        if self.audio is not None:
+            yield from audio_chunks(self.audio, stream=stream, utt=utt, seq0=seq0,
+                                    start_pts_ns=start_pts_ns)
+        yield from artic_to_frames(self.artic, stream=stream, utt=utt, seq0=seq0,
+                                   start_pts_ns=start_pts_ns, wall_clock=wall_clock, phones=u)
+        end_ns = max(u.duration_ns, self.artic.duration_ns)
+        yield End(v=1, stream=stream, utt=utt, reason="done", pts_ns=start_pts_ns + end_ns)
+
+    def __repr__(self) -> str:
+        return (f"Animation({len(self.artic)} frames at {self.fps:g} fps, "
+                f"{len(self.utterance.segments)} segments, audio={'yes' if self.audio else 'no'})")
+
+
+def audio_chunks(audio: AudioClip, *, stream: str, utt: int, seq0: int, start_pts_ns: int):
+    """``Audio`` messages of at most ``MAX_AUDIO_PCM`` bytes, whole samples each."""
+    pcm = audio.pcm()
+    frame_bytes = 2 * audio.channels
+    step = (MAX_AUDIO_PCM // frame_bytes) * frame_bytes
+    for i, off in enumerate(range(0, len(pcm), step)):
+        t_ns = (off // frame_bytes) * 1_000_000_000 // audio.rate
+        yield Audio(v=1, stream=stream, utt=utt, seq=seq0 + i, t_ns=t_ns,
+                    pts_ns=start_pts_ns + t_ns, rate=audio.rate, channels=audio.channels,
+                    format="s16le", pcm=pcm[off:off + step])
+
+
+def _scaled(utt: Utterance, rate: float) -> Utterance:
+    if rate == 1.0:
+        return utt
+    if utt.audio is not None:
+        raise ValueError("rate must be 1.0 for an utterance with audio (its timing is the audio's)")
+    segs = tuple(Segment(phone=s.phone, start_ns=round(s.start_ns / rate),
+                         dur_ns=round(s.end_ns / rate) - round(s.start_ns / rate))
+                 for s in utt.segments)
+    return Utterance(utt.lang, segs, utt.text)
+
+
+def synthesize(text_or_utterance: "str | Utterance", lang: str = "cs", fps: float = 25,
+               model="targets", engine: str = "rules", rate: float = 1.0) -> Animation:
+    """Text or a timed ``Utterance`` -> ``Animation``.
+
+    Parameters
+    ----------
+    text_or_utterance : str or Utterance
+        Text is read in ``lang``; an Utterance carries its own ``lang``.
+    lang : "cs" or "en"
+    fps : frames per second (1..1000).
+    model : "targets", "cm", a ``model.json`` path, or a loaded model.
+    engine : "rules" or "espeak" (text only).
+    rate : speaking rate factor in [0.5, 2.0] (2 = twice as fast); else ``ValueError``.
+    """
+    rate = check_rate(rate)
+    fps = check_fps(fps)
+    if isinstance(text_or_utterance, Utterance):
+        utt = _scaled(text_or_utterance, rate)
+    elif isinstance(text_or_utterance, str):
+        from .frontend import text_to_utterance
+        utt = text_to_utterance(text_or_utterance, lang=lang, engine=engine, rate=rate)
+    else:
+        raise TypeError(f"synthesize takes text or an Utterance, not {type(text_or_utterance).__name__}")
+    track, m = render(utt, model=model, fps=fps)
+    return Animation(utt, track, m)
