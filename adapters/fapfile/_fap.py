@@ -47,6 +47,10 @@ _FULL = 63  # viseme_blend / expression intensity at full weight (6-bit fields)
 UNMASKED_POLICIES = ("zero", "hold")
 
 
+# Informative |value| limits per slot (FAP 1/2 have none), from the FAP table.
+_RANGES = np.array([np.inf if f.range_fapu is None else f.range_fapu for f in FAPS])
+
+
 def _describe(i: int) -> str:
     return f"fap {i + 1} ({FAPS[i].name})"
 
@@ -255,27 +259,29 @@ def read_fap(source: Source, *, unmasked: str = "zero") -> FapFile:
     data, path = _text.load(source)
     header, it = _text.parse_header(data, path)
     _check_version(header, path)
-    range_seen: set[int] = set()
-
-    def on_value(i: int, value: int, line: int) -> None:
-        # The ranges are informative (real files exceed them): one warning per FAP per file.
-        if i not in range_seen and FAPS[i].range_fapu is not None and abs(value) > FAPS[i].range_fapu:
-            range_seen.add(i)
-            check_range(i + 1, value, where=f"{path}:{line}")
-
     raw = _text.parse_records(it, path=path, n_params=N_FAPS, kind="FAP", widths=_GROUP_WIDTHS,
-                              describe=_describe, on_value=on_value)
+                              describe=_describe)
+    range_seen = np.zeros(N_FAPS, dtype=bool)
     records = []
     held_values = np.zeros(N_FAPS, dtype=np.int64)
     held_mask = np.zeros(N_FAPS, dtype=bool)
     held_groups: dict[int, tuple[int, ...]] = {}
+    wire_warned: set[str] = set()
     for r in raw:
         groups = {slot: _expand(slot, tokens) for slot, tokens in r.groups.items()}
         for slot, group in groups.items():
-            problem = _wire_problem(("viseme", "expression")[slot], group)
-            if problem:
-                warnings.warn(f"{path}:{r.line}: {problem}", FormatWarning, stacklevel=2)
+            what = ("viseme", "expression")[slot]
+            problem = what not in wire_warned and _wire_problem(what, group)
+            if problem:  # once per file and kind: the file is read, streaming it would fail
+                wire_warned.add(what)
+                warnings.warn(f"{path}:{r.line}: {problem} (a wire frame cannot carry it; "
+                              f"further ones not reported)", FormatWarning, stacklevel=2)
         mask, values = r.mask, r.values
+        # The ranges are informative (real files exceed them): one warning per FAP per file.
+        over = mask & (np.abs(values) > _RANGES) & ~range_seen
+        for i in np.flatnonzero(over):
+            range_seen[i] = True
+            check_range(int(i) + 1, int(values[i]), where=f"{path}:{r.line}")
         if unmasked == "hold":
             held_values = np.where(mask, values, held_values)
             held_mask = held_mask | mask

@@ -33,6 +33,7 @@ INT32_MIN, INT32_MAX = -(2**31), 2**31 - 1
 _MAX_INT_TOKEN = 11
 _INT_RE = re.compile(rb"[+-]?[0-9]+")
 # Decimals are accepted (Xface and VRENG read values with atof), never written.
+_INT_LINE_RE = re.compile(rb"(?:[+-]?[0-9]{1,10}(?: [+-]?[0-9]{1,10})*)?")
 _DEC_RE = re.compile(rb"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 
 
@@ -161,7 +162,6 @@ def parse_records(it: Iterator[tuple[int, list[bytes]]], *, path: str, n_params:
         for parameters that take a group of tokens (FAP 1: (4, 1), FAP 2: (6, 1));
         their tokens come back as written in ``RawRecord.groups``.
     describe : 0-based parameter index -> text for messages, e.g. "fap 3 (open_jaw)".
-    on_value : called as ``on_value(index, value, line)`` for each single-token value.
     """
     records: list[RawRecord] = []
     extra_warned = False
@@ -215,34 +215,58 @@ def parse_records(it: Iterator[tuple[int, list[bytes]]], *, path: str, n_params:
 
         values = np.zeros(n_params, dtype=np.int64)
         groups: dict[int, tuple[int, ...]] = {}
-        pos = 1
-        for i in masked:
-            w = width.get(int(i), 1)
-            what = describe(int(i))
-            nums = []
-            for tok in tokens[pos:pos + w]:
-                if _INT_RE.fullmatch(tok):
-                    v = parse_int(tok, what, verr)
+        body = tokens[1:]
+        if _INT_LINE_RE.fullmatch(b" ".join(body)):
+            # fast path (every real file): plain integers of at most 10 digits
+            nums = np.array(list(map(int, body)), dtype=np.int64)
+            bad = np.flatnonzero((nums < INT32_MIN) | (nums > INT32_MAX))
+        else:
+            nums, bad = None, ()
+        if nums is None or len(bad):
+            slow, decimal_warned = _slow_values(body, masked, width, describe, verr, path, line,
+                                                decimal_warned)
+            nums = np.array(slow, dtype=np.int64)
+        if width:
+            pos = 0
+            for i in masked:
+                w = width.get(int(i), 1)
+                if int(i) in widths:
+                    groups[int(i)] = tuple(int(x) for x in nums[pos:pos + w])
                 else:
-                    x = parse_number(tok, what, verr)
-                    v = round(x)
-                    if not decimal_warned:
-                        decimal_warned = True
-                        warnings.warn(f"{path}:{line}: {what}: decimal value {x!r} rounded to {v} "
-                                      f"(values are integers; further decimals not reported)",
-                                      FormatWarning, stacklevel=4)
-                if not INT32_MIN <= v <= INT32_MAX:
-                    raise verr(f"{what}: {v} does not fit int32")
-                nums.append(v)
-            pos += w
-            if int(i) in widths:
-                groups[int(i)] = tuple(nums)
-            else:
-                values[i] = nums[0]
-                if on_value is not None:
-                    on_value(int(i), nums[0], line)
+                    values[i] = nums[pos]
+                pos += w
+        else:
+            values[masked] = nums
         records.append(RawRecord(line, frame_no, mask, values, groups))
     return records
+
+
+def _slow_values(body: list[bytes], masked: np.ndarray, width: Mapping[int, int],
+                 describe: Callable[[int], str], verr: Callable[[str], FileFormatError], path: str,
+                 line: int, decimal_warned: bool) -> tuple[list[int], bool]:
+    """Token by token, with messages naming the parameter: decimals, big numbers, junk.
+    Returns the values and whether a decimal has been reported in this file."""
+    out: list[int] = []
+    pos = 0
+    for i in masked:
+        w = width.get(int(i), 1)
+        what = describe(int(i))
+        for tok in body[pos:pos + w]:
+            if _INT_RE.fullmatch(tok):
+                v = parse_int(tok, what, verr)
+            else:
+                x = parse_number(tok, what, verr)
+                v = round(x)
+                if not decimal_warned:
+                    decimal_warned = True
+                    warnings.warn(f"{path}:{line}: {what}: decimal value {x!r} rounded to {v} "
+                                  f"(values are integers; further decimals not reported)",
+                                  FormatWarning, stacklevel=5)
+            if not INT32_MIN <= v <= INT32_MAX:
+                raise verr(f"{what}: {v} does not fit int32")
+            out.append(v)
+        pos += w
+    return out, decimal_warned
 
 
 def check_frame_count(header: Header, n_records: int, path: str) -> None:
