@@ -1,0 +1,3 @@
+"""placeholder"""
+def load_face(*a, **k): raise NotImplementedError
+class CartoonRenderer: pass

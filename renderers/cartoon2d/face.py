@@ -1,0 +1,729 @@
+"""A picture of a face made animatable: mesh, FAP driver, pose offset and the warp.
+
+``CartoonFace(image, annotation)`` builds, once:
+
+1. **Feature points and FAPU** from the annotation (``Annotation.feature_points``)
+   with the picture's own mouth opening removed (see 3).
+2. **Mesh**: a Delaunay triangulation (scipy) of the annotated points, a frame
+   of border points, static anchors around the face and around the
+   mouth-and-chin box, and a grid of free points inside the face. Triangles
+   whose corners all lie on the inner lip contours and whose centre lies inside
+   the mouth opening form the **mouth hole**: their pixels show the drawn
+   cavity (dark interior, upper and lower teeth strips, tongue) instead of the
+   warped picture.
+3. **Pose offset**: the picture's lips may be apart (a smile showing teeth).
+   The closed neutral mouth puts each pair of inner-lip points at a contact
+   point ``LIP_CONTACT_SHARE`` of the way from the upper to the lower lip; the
+   picture's own opening is stored as a FAP vector ``pose`` (FAPs 4, 5, 8-11 and
+   their outer-lip copies 51, 52, 55-58), so FAP values are applied relative to
+   a closed neutral mouth and a frame equal to ``pose`` reproduces the picture.
+4. **Driver**: every vertex displacement is linear in the 68 FAP values
+   (``FAP x FAPU x direction``, spread along the lip contours by hat functions
+   between the feature points, the jaw carrying the lower lip and chin), then
+   a harmonic interpolation (a Laplace solve over the mesh, baked into one
+   matrix) spreads the motion of the driven vertices to the free ones.
+
+Per frame (``render(fap)``) only the triangles that move are re-rasterised
+(vectorised, no Python loop per triangle) and every pixel inside them is
+mapped back to the picture by its triangle's affine map (piecewise-affine
+warp) and sampled bilinearly. Head rotation (FAPs 48-50) is a 2D similarity
+blended into the background at the edge of the head.
+
+Depth FAPs: 16/17 (lip push) narrow the mouth a little (rounded lips look
+narrower from the front); 14, 27, 28 and 45 are ignored. Eyeball and pupil
+FAPs (23-30), cheeks, nose and ears are ignored too: a picture has no separate
+eyeball to rotate. Listed in ``IGNORED_FAPS``.
+
+Next: ``fapstream.renderers.cartoon2d.consumer`` (the stream consumer).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Mapping
+
+import numpy as np
+
+from fapstream.errors import ConfigError
+from fapstream.fap import FAPS, N_FAPS, compute_fapu
+
+from .annotation import LIP_KNOTS, Annotation, contour_at
+
+__all__ = ["CartoonFace", "Cavity", "LIP_CONTACT_SHARE", "JAW_LIP_SHARE", "JAW1_FAP3",
+           "IGNORED_FAPS", "rasterize", "sample_bilinear", "INNER_TO_OUTER"]
+
+# Where closed lips meet, as a share of the picture's inner-lip gap measured from
+# the upper lip: the lower lip travels further (it rides on the jaw), so the
+# contact point sits nearer the upper lip.
+LIP_CONTACT_SHARE = 0.35
+# How far the lower lip follows the jaw (FAP 3 moves 2.1 by value x MNS): the
+# middle of the lower lip moves with the jaw fully; the mouth corners, nearer the
+# hinge and tied to the cheeks, by half.
+JAW_LIP_SHARE = {"middle": 1.0, "corner": 0.5}
+# The FAP 3 (open_jaw) amplitude used as "jaw = 1" until the coarticulation
+# mapping is read from fapstream.coart.mapping: 0.5 MNS0, a wide-open jaw.
+JAW1_FAP3 = 512
+# Lip push (FAPs 16/17) seen from the front: 1024 units (one MNS0 forward) pull
+# the corners 0.4 MNS0 toward the middle.
+PROTRUSION_NARROWING = 0.4
+# Inner-lip FAP -> its outer-lip twin (Xface copies inner to outer when only one
+# set is driven; we copy whichever set is missing).
+INNER_TO_OUTER = {4: 51, 5: 52, 6: 53, 7: 54, 8: 55, 9: 56, 10: 57, 11: 58, 12: 59, 13: 60}
+IGNORED_FAPS = (14, 18, 23, 24, 25, 26, 27, 28, 29, 30, 39, 40, 41, 42, 45, 47,
+                61, 62, 63, 64, 65, 66, 67, 68)
+# Blink weights of the three lid points (quarter, middle, quarter): a parabola.
+_LID_WEIGHTS = (0.75, 1.0, 0.75)
+# Head rotation as a 2D similarity: features sit this many ES0 in front of the
+# neck axis, so a yaw of a radians shifts them by that radius x sin(a).
+_HEAD_RADIUS_ES = 0.9
+_EPS_PX = 1e-4  # a vertex that moved less than this counts as static
+
+
+@dataclass(frozen=True)
+class Cavity:
+    """Colours and proportions of the drawn mouth interior (RGB 0..255, lengths in MNS0)."""
+
+    dark: tuple[int, int, int] = (48, 14, 20)
+    throat: tuple[int, int, int] = (22, 6, 10)
+    teeth: tuple[int, int, int] = (240, 236, 224)
+    tongue: tuple[int, int, int] = (196, 82, 92)
+    upper_teeth_edge: float = 0.10   # below the contact line
+    lower_teeth_edge: float = 0.14   # below the contact line, riding on the jaw (overbite)
+    tongue_top: float = 0.30         # tongue surface below the contact line at rest
+    teeth_span: tuple[float, float] = (0.14, 0.86)  # of the mouth width (u)
+
+
+def sample_bilinear(img: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Bilinear samples of an (H, W, C) uint8 image at float pixel coordinates (clamped)."""
+    h, w = img.shape[:2]
+    xs = np.clip(xs, 0.0, w - 1.0)
+    ys = np.clip(ys, 0.0, h - 1.0)
+    x0 = np.minimum(xs.astype(np.int32), w - 2)
+    y0 = np.minimum(ys.astype(np.int32), h - 2)
+    fx = (xs - x0).astype(np.float32)[:, None]
+    fy = (ys - y0).astype(np.float32)[:, None]
+    flat = img.reshape(-1, img.shape[2])
+    i00 = y0 * w + x0
+    a = flat[i00].astype(np.float32)
+    b = flat[i00 + 1].astype(np.float32)
+    c = flat[i00 + w].astype(np.float32)
+    d = flat[i00 + w + 1].astype(np.float32)
+    top = a + (b - a) * fx
+    bot = c + (d - c) * fx
+    return (top + (bot - top) * fy + 0.5).astype(np.uint8)
+
+
+def rasterize(tri_xy: np.ndarray, ids: np.ndarray, shape: tuple[int, int],
+              out: np.ndarray) -> None:
+    """Write ``ids[t]`` into ``out`` (flat, H*W) at every pixel centre inside triangle t.
+
+    Vectorised over triangles: each triangle's bounding box is expanded into
+    candidate pixels with one ``np.repeat``, tested against the three edge
+    functions, and written in order (later triangles win shared edges).
+    Degenerate triangles (area < 1e-9 px²) are skipped.
+    """
+    h, w = shape
+    p0, p1, p2 = tri_xy[:, 0], tri_xy[:, 1], tri_xy[:, 2]
+    area = (p1[:, 0] - p0[:, 0]) * (p2[:, 1] - p0[:, 1]) - (p1[:, 1] - p0[:, 1]) * (p2[:, 0] - p0[:, 0])
+    keep = np.abs(area) > 1e-9
+    if not np.any(keep):
+        return
+    tri_xy, ids, area = tri_xy[keep], ids[keep], area[keep]
+    lo = np.floor(tri_xy.min(axis=1)).astype(np.int64)
+    hi = np.ceil(tri_xy.max(axis=1)).astype(np.int64)
+    lo[:, 0] = np.clip(lo[:, 0], 0, w - 1)
+    lo[:, 1] = np.clip(lo[:, 1], 0, h - 1)
+    hi[:, 0] = np.clip(hi[:, 0], 0, w - 1)
+    hi[:, 1] = np.clip(hi[:, 1], 0, h - 1)
+    bw = hi[:, 0] - lo[:, 0] + 1
+    bh = hi[:, 1] - lo[:, 1] + 1
+    n = bw * bh
+    total = int(n.sum())
+    which = np.repeat(np.arange(len(n)), n)
+    local = np.arange(total) - np.repeat(np.cumsum(n) - n, n)
+    bww = bw[which]
+    px = lo[which, 0] + local % bww
+    py = lo[which, 1] + local // bww
+    sign = np.sign(area)[which]
+    t = tri_xy[which]
+    fx = px.astype(np.float64)
+    fy = py.astype(np.float64)
+    tol = -1e-7 * np.abs(area)[which]
+    inside = np.ones(total, dtype=bool)
+    for a, b in ((0, 1), (1, 2), (2, 0)):
+        e = ((t[:, b, 0] - t[:, a, 0]) * (fy - t[:, a, 1])
+             - (t[:, b, 1] - t[:, a, 1]) * (fx - t[:, a, 0])) * sign
+        inside &= e >= tol
+    out[py[inside] * w + px[inside]] = ids[which[inside]]
+
+
+def _point_in_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Even-odd rule for (n, 2) points in a closed polygon (m, 2)."""
+    x, y = pts[:, 0][:, None], pts[:, 1][:, None]
+    xa, ya = poly[:, 0][None, :], poly[:, 1][None, :]
+    xb, yb = np.roll(poly[:, 0], -1)[None, :], np.roll(poly[:, 1], -1)[None, :]
+    crosses = (ya > y) != (yb > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xi = xa + (y - ya) * (xb - xa) / (yb - ya)
+    return (np.sum(crosses & (x < xi), axis=1) % 2) == 1
+
+
+def _hat_weights(u: float, knots: tuple[float, ...]) -> np.ndarray:
+    """Piecewise-linear (hat) weights of parameter *u* over sorted *knots*."""
+    w = np.zeros(len(knots))
+    for k in range(len(knots) - 1):
+        a, b = knots[k], knots[k + 1]
+        if a <= u <= b:
+            t = (u - a) / (b - a)
+            w[k], w[k + 1] = 1 - t, t
+            break
+    return w
+
+
+def _dir2d(number: int) -> np.ndarray | None:
+    """Image-plane direction (x right, y down) of a FAP's positive motion, or None for depth."""
+    v = FAPS[number - 1].vector
+    if v is None or (v[0] == 0 and v[1] == 0):
+        return None
+    return np.array([v[0], -v[1]])  # +x face's left = image right; +y up = image up
+
+
+class CartoonFace:
+    """An image plus its annotation, ready to render FAP frames.
+
+    Parameters
+    ----------
+    image : (H, W, 3) or (H, W, 4) uint8 picture (alpha is dropped).
+    annotation : the validated ``Annotation`` (its ``size`` must match the image).
+    cavity : colours and proportions of the drawn mouth interior.
+    grid_spacing_mw : spacing of the free mesh points, in mouth widths (MW0).
+
+    Attributes
+    ----------
+    pose : (68,) float FAP vector of the picture's own mouth opening.
+    fapu : dict of FAPU in pixels (MW, MNS, ENS, ES, IRISD) and AU (radians).
+    feature_points : neutral (closed-mouth) MPEG-4 feature points, pixels, y down.
+    vertices, triangles, hole : the mesh (picture positions), (T, 3) ints, (T,) bool.
+    mouth_box : (x0, y0, x1, y1) pixels: everything the jaw and lips move lies inside.
+    """
+
+    def __init__(self, image: np.ndarray, annotation: Annotation, *, cavity: Cavity | None = None,
+                 grid_spacing_mw: float = 0.22) -> None:
+        from scipy.spatial import Delaunay
+
+        image = np.asarray(image)
+        if image.dtype != np.uint8 or image.ndim != 3 or image.shape[2] not in (3, 4):
+            raise ConfigError(f"image must be (H, W, 3|4) uint8, got {image.dtype} {image.shape}")
+        h, w = image.shape[:2]
+        if (w, h) != tuple(annotation.size):
+            raise ConfigError(f"annotation size {list(annotation.size)} does not match the "
+                              f"{w}x{h} image")
+        self.image = np.ascontiguousarray(image[:, :, :3])
+        self.annotation = annotation
+        self.cavity = cavity or Cavity()
+        self.shape = (h, w)
+        m = annotation.mouth
+
+        # ---- vertices with roles --------------------------------------------------
+        verts: list[np.ndarray] = []
+
+        def add(p: np.ndarray) -> int:
+            verts.append(np.asarray(p, dtype=np.float64))
+            return len(verts) - 1
+
+        contour_idx: dict[str, list[int]] = {}
+        ou = [add(p) for p in m["outer_upper"]]
+        ol = [ou[0]] + [add(p) for p in m["outer_lower"][1:-1]] + [ou[-1]]
+        iu = [add(p) for p in m["inner_upper"]]
+        il = [iu[0]] + [add(p) for p in m["inner_lower"][1:-1]] + [iu[-1]]
+        contour_idx = {"outer_upper": ou, "outer_lower": ol, "inner_upper": iu, "inner_lower": il}
+        self._contours = {k: np.array(v) for k, v in contour_idx.items()}
+
+        eye_lids: dict[str, dict[str, list[int]]] = {}
+        for side in ("right", "left"):
+            e = annotation.eyes[side]
+            corner_a, corner_b = (e["outer"], e["inner"]) if side == "right" else (e["inner"], e["outer"])
+            ia, ib = add(corner_a), add(corner_b)
+            lids = {}
+            for lid in ("upper", "lower"):
+                mid = e[lid]
+                base_mid = 0.5 * (corner_a + corner_b)
+                bulge = mid - base_mid
+                q1 = corner_a + 0.25 * (corner_b - corner_a) + 0.75 * bulge
+                q3 = corner_a + 0.75 * (corner_b - corner_a) + 0.75 * bulge
+                lids[lid] = [add(q1), add(mid), add(q3)]
+            lids["corners"] = [ia, ib]
+            # the lash line: a row above the upper lid that closes with it
+            lid_h = float(e["lower"][1] - e["upper"][1])
+            lids["lash"] = [add(verts[i] + np.array([0.0, -0.3 * lid_h])) for i in lids["upper"]]
+            eye_lids[side] = lids
+        # each brow: its three points, the midpoints between them and a band above
+        # and below, all moved by the brow FAPs with hat weights (the stroke stays whole)
+        brow_pts: dict[str, list[tuple[int, tuple[float, float, float]]]] = {}
+        for side in ("right", "left"):
+            b = annotation.brows[side]
+            thick = 0.12 * float(np.linalg.norm(b[0] - b[2]))
+            rows = []
+            for u in (0.0, 0.25, 0.5, 0.75, 1.0):
+                wk = _hat_weights(u, (0.0, 0.5, 1.0))
+                p = wk[0] * b[0] + wk[1] * b[1] + wk[2] * b[2]
+                for off in (0.0, -thick, thick):
+                    rows.append((add(p + np.array([0.0, off])), tuple(wk)))
+            brow_pts[side] = rows
+        nose_idx = [add(annotation.nose_bottom)]
+        if annotation.nose_tip is not None:
+            nose_idx.append(add(annotation.nose_tip))
+        chin = annotation.chin_point()
+        chin_i = add(chin)
+        n_feature = len(verts)
+
+        # ---- neutral (closed) geometry and FAPU ----------------------------------
+        s = LIP_CONTACT_SHARE
+        up, lo = m["inner_upper"], m["inner_lower"]
+        contact = up + s * (lo - up)
+        fp_pic = annotation.feature_points()
+        neutral_inner = {"inner_upper": contact, "inner_lower": contact}
+        fp_neutral = dict(fp_pic)
+        for name in ("inner_upper", "inner_lower"):
+            for u, fp in LIP_KNOTS[name]:
+                fp_neutral[fp] = contour_at(contact, u)
+        pts3 = {k: (float(v[0]), -float(v[1]), 0.0) for k, v in fp_neutral.items()}
+        try:
+            self.fapu = compute_fapu(pts3)
+        except ValueError as e:
+            raise ConfigError(f"annotation gives a bad FAP unit: {e}") from e
+        self.feature_points = fp_neutral
+        fapu = self.fapu
+        mw0, mns0, es0 = fapu["MW"] * 1024, fapu["MNS"] * 1024, fapu["ES"] * 1024
+
+        # ---- static anchors and free points ------------------------------------------
+        mouth_l = float(m["outer_upper"][0, 0])
+        mouth_r = float(m["outer_upper"][-1, 0])
+        # The mouth-and-chin box: half a mouth width beside the corners, from the
+        # bottom of the nose to one MNS0 below the chin (room for the jaw to drop).
+        box = (max(0.0, mouth_l - 0.5 * mw0), float(annotation.nose_bottom[1]),
+               min(w - 1.0, mouth_r + 0.5 * mw0), min(h - 1.0, float(chin[1]) + 1.0 * mns0))
+        self.mouth_box = box
+        spacing = max(3.0, grid_spacing_mw * mw0)
+        anchors: list[np.ndarray] = []
+        # image border frame (corners included, so the hull is the whole picture)
+        nb = 8
+        for t in np.linspace(0, 1, nb + 1):
+            anchors += [np.array([t * (w - 1), 0.0]), np.array([t * (w - 1), h - 1.0])]
+            if 0 < t < 1:
+                anchors += [np.array([0.0, t * (h - 1)]), np.array([w - 1.0, t * (h - 1)])]
+        # box boundary, dense so that no triangle crosses it
+        bx0, by0, bx1, by1 = box
+        step = spacing * 0.8
+        for x in np.arange(bx0, bx1 + 1e-9, step):
+            anchors += [np.array([x, by0]), np.array([x, by1])]
+        for y in np.arange(by0 + step, by1 - step * 0.5, step):
+            anchors += [np.array([bx0, y]), np.array([bx1, y])]
+        anchors += [np.array([bx1, by0]), np.array([bx1, by1])]
+        # upper face: an ellipse around eyes and brows, one ENS0 above the brows
+        eyes_c = 0.5 * (annotation.eyes["right"]["pupil"] + annotation.eyes["left"]["pupil"])
+        brow_top = min(float(annotation.brows[sd][:, 1].min()) for sd in ("right", "left"))
+        ens0 = fapu["ENS"] * 1024
+        rx, ry = 1.25 * es0, max(eyes_c[1] - brow_top + 0.8 * ens0, 0.6 * ens0)
+        n_ell = max(16, int(2 * math.pi * max(rx, ry) / step))
+        for a in np.linspace(0, 2 * math.pi, n_ell, endpoint=False):
+            p = eyes_c + np.array([rx * math.cos(a), ry * math.sin(a)])
+            if p[1] > box[1] - 0.5 * step and box[0] - step < p[0] < box[2] + step:
+                continue  # the box boundary takes over below
+            anchors.append(p)
+        anchors = [a for a in anchors if -1e-9 <= a[0] <= w - 1 + 1e-9 and -1e-9 <= a[1] <= h - 1 + 1e-9]
+        base = np.array(verts)
+        mouth_poly = np.concatenate([m["inner_upper"], m["inner_lower"][::-1][1:-1]])
+        outer_poly = np.concatenate([m["outer_upper"], m["outer_lower"][::-1][1:-1]])
+        for a in anchors:
+            if np.min(np.linalg.norm(base - a, axis=1)) > 0.4 * step:
+                verts.append(a)
+        n_static_end = len(verts)
+        # free grid inside the box and inside the upper-face ellipse
+        gx = np.arange(0, w, spacing)
+        gy = np.arange(0, h, spacing)
+        G = np.stack(np.meshgrid(gx, gy), -1).reshape(-1, 2)
+        in_box = (G[:, 0] > bx0 + 0.5 * step) & (G[:, 0] < bx1 - 0.5 * step) & \
+                 (G[:, 1] > by0 + 0.5 * step) & (G[:, 1] < by1 - 0.5 * step)
+        in_ell = ((G[:, 0] - eyes_c[0]) / (rx - 0.5 * step)) ** 2 + \
+                 ((G[:, 1] - eyes_c[1]) / (ry - 0.5 * step)) ** 2 < 1
+        in_ell &= ~((G[:, 1] > box[1] - step) & (G[:, 0] > box[0] - step) & (G[:, 0] < box[2] + step))
+        cand = G[in_box | in_ell]
+        cand = cand[~_point_in_polygon(cand, outer_poly)]
+        eye_polys = []
+        for side in ("right", "left"):
+            L = eye_lids[side]
+            ring = [L["corners"][0], *L["upper"], L["corners"][1], *L["lower"][::-1]]
+            eye_polys.append(np.array([verts[i] for i in ring]))
+        for poly in eye_polys:
+            cand = cand[~_point_in_polygon(cand, poly)]
+        cur = np.array(verts)
+        for c in cand:
+            if np.min(np.linalg.norm(cur - c, axis=1)) > 0.6 * spacing:
+                verts.append(c)
+                cur = np.vstack([cur, c])
+        V = np.array(verts)
+        nv = len(V)
+        self.vertices = V
+        is_free = np.zeros(nv, dtype=bool)
+        is_free[n_static_end:] = True
+
+        # ---- topology: Delaunay with the inner lips held slightly apart ------------
+        topo = V.copy()
+        sep = 0.6
+        inner_mid_u = self._contours["inner_upper"][1:-1]
+        inner_mid_l = self._contours["inner_lower"][1:-1]
+        gap = topo[inner_mid_l, 1] - topo[inner_mid_u, 1]
+        widen = np.maximum(0.0, sep - gap) * 0.5
+        topo[inner_mid_u, 1] -= widen
+        topo[inner_mid_l, 1] += widen
+        tri = Delaunay(topo).simplices.astype(np.int64)
+        a2 = _signed_area(topo[tri])
+        tri[a2 < 0] = tri[a2 < 0][:, [0, 2, 1]]
+        inner_set = np.zeros(nv, dtype=bool)
+        inner_set[self._contours["inner_upper"]] = True
+        inner_set[self._contours["inner_lower"]] = True
+        topo_poly = np.concatenate([topo[self._contours["inner_upper"]],
+                                    topo[self._contours["inner_lower"]][::-1][1:-1]])
+        hole = inner_set[tri].all(axis=1) & _point_in_polygon(topo[tri].mean(axis=1), topo_poly)
+        # hole triangles are drawn first, so lips win wherever they overlap
+        order = np.argsort(~hole, kind="stable")
+        self.triangles = tri[order]
+        self.hole = hole[order]
+
+        # ---- driver: vertex displacement (px) = Gd @ fap ----------------------------
+        Gd = np.zeros((nv, 2, N_FAPS))
+        fp_faps: dict[str, list[int]] = {}
+        for f in FAPS:
+            if f.fp is not None and f.number not in IGNORED_FAPS and _dir2d(f.number) is not None:
+                fp_faps.setdefault(f.fp, []).append(f.number)
+
+        def drive(vi: int, fp: str, weight: float) -> None:
+            for n in fp_faps.get(fp, ()):
+                if n in (3, 15):
+                    continue  # jaw: handled below
+                Gd[vi, :, n - 1] += weight * _dir2d(n) * fapu[FAPS[n - 1].unit]
+
+        seen: set[int] = set()
+        corners = {ou[0], ou[-1], iu[0], iu[-1]}
+        x_cr, x_cl = float(V[iu[0], 0]), float(V[iu[-1], 0])
+        mouth_cx = 0.5 * (V[ou[0], 0] + V[ou[-1], 0])
+        for name, knots in LIP_KNOTS.items():
+            idx = contour_idx[name]
+            pts = V[idx]
+            u_k = tuple(k[0] for k in knots)
+            x0, x1 = pts[0, 0], pts[-1, 0]
+            lower = name.endswith("lower")
+            for j, vi in enumerate(idx):
+                if vi in seen:
+                    continue
+                seen.add(vi)
+                u = (pts[j, 0] - x0) / (x1 - x0)
+                for wk, (_, fp) in zip(_hat_weights(u, u_k), knots):
+                    if wk:
+                        drive(vi, fp, wk)
+                # jaw carries the lower lip (corners by half)
+                jw = self._jaw_weight(u) if (lower or vi in corners) else 0.0
+                Gd[vi, 1, 2] += jw * fapu["MNS"]          # FAP 3 open_jaw: down
+                Gd[vi, 0, 14] += jw * -fapu["MW"]         # FAP 15 shift_jaw: face's right
+                # lip push (depth) seen from the front: the mouth narrows
+                k = PROTRUSION_NARROWING * (V[vi, 0] - mouth_cx) / (0.5 * mw0) * fapu["MNS"]
+                if vi in corners:
+                    Gd[vi, 0, 15] -= 0.5 * k
+                    Gd[vi, 0, 16] -= 0.5 * k
+                else:
+                    Gd[vi, 0, 15 if lower else 16] -= k
+        Gd[chin_i, 1, 2] += fapu["MNS"]
+        Gd[chin_i, 0, 14] += -fapu["MW"]
+        for side, (up_fap, lo_fap) in (("left", (19, 21)), ("right", (20, 22))):
+            L = eye_lids[side]
+            for vi, wgt in zip(L["upper"], _LID_WEIGHTS):
+                Gd[vi, :, up_fap - 1] += wgt * _dir2d(up_fap) * fapu["IRISD"]
+            for vi, wgt in zip(L["lower"], _LID_WEIGHTS):
+                Gd[vi, :, lo_fap - 1] += wgt * _dir2d(lo_fap) * fapu["IRISD"]
+            for vi, wgt in zip(L["lash"], _LID_WEIGHTS):
+                Gd[vi, :, up_fap - 1] += 0.85 * wgt * _dir2d(up_fap) * fapu["IRISD"]
+        brow_fps = {"left": ("4.1", "4.3", "4.5"), "right": ("4.2", "4.4", "4.6")}
+        for side, ids in brow_fps.items():
+            for vi, wk in brow_pts[side]:
+                for fp, wgt in zip(ids, wk):
+                    if wgt:
+                        drive(vi, fp, wgt)
+        # the jaw carries the chin region: free points below the lower lip inside the
+        # mouth-and-chin box follow FAP 3 with a smooth weight (1 under the lip and
+        # at the chin, fading to 0 at the box sides and bottom), as a rigid jaw would
+        lower_y = lambda x: np.interp(x, m["outer_lower"][:, 0], m["outer_lower"][:, 1],  # noqa: E731
+                                      left=m["outer_lower"][0, 1], right=m["outer_lower"][-1, 1])
+        half_w = 0.5 * (box[2] - box[0])
+        cx_box = 0.5 * (box[0] + box[2])
+        for vi in range(n_static_end, nv):
+            x, y = V[vi]
+            if not (box[0] < x < box[2] and box[1] < y < box[3]) or y <= lower_y(x):
+                continue
+            wx = 0.5 * (1 + math.cos(math.pi * min(1.0, abs(x - cx_box) / half_w)))
+            wy = 1.0 if y <= chin[1] else max(0.0, (box[3] - y) / (box[3] - chin[1]))
+            wy = 0.5 * (1 - math.cos(math.pi * wy))
+            Gd[vi, 1, 2] += wx * wy * fapu["MNS"]
+            Gd[vi, 0, 14] += wx * wy * -fapu["MW"]
+            is_free[vi] = False
+        self._jaw_u_x = (x_cr, x_cl)
+
+        # ---- pose offset: the picture's own mouth opening as FAPs --------------------
+        pose = np.zeros(N_FAPS)
+        mns = fapu["MNS"]
+        for name, sign in (("inner_upper", 1.0), ("inner_lower", -1.0)):
+            for u, fp in LIP_KNOTS[name][1:-1]:
+                pic = contour_at(m[name], u)
+                neu = contour_at(contact, u)
+                for n in fp_faps.get(fp, ()):
+                    if FAPS[n - 1].direction in ("up", "down"):
+                        pose[n - 1] = sign * (pic[1] - neu[1]) / mns
+        for i_n, o_n in INNER_TO_OUTER.items():
+            pose[o_n - 1] = pose[i_n - 1]
+        self.pose = pose
+        driven_disp_pose = (Gd @ pose)
+        d_idx = np.flatnonzero(~is_free)
+        f_idx = np.flatnonzero(is_free)
+        neutral = V.copy()
+        neutral[d_idx] -= driven_disp_pose[d_idx]
+        neutral[contour_idx["inner_upper"]] = contact
+        neutral[contour_idx["inner_lower"]] = contact
+        residual = np.zeros_like(V)
+        inner = np.concatenate([self._contours["inner_upper"], self._contours["inner_lower"]])
+        residual[inner] = V[inner] - neutral[inner] - driven_disp_pose[inner]
+        self._gap_pose = self._gap(pose)
+        self._residual = residual[d_idx]
+        self._neutral_d = neutral[d_idx]
+        self._Gd = Gd[d_idx].reshape(-1, N_FAPS)
+        self._d_idx, self._f_idx = d_idx, f_idx
+        self._chin_i = chin_i
+        self._neutral_inner = contact
+
+        # ---- harmonic interpolation to the free vertices (baked) ---------------------
+        edges = np.concatenate([self.triangles[:, [0, 1]], self.triangles[:, [1, 2]],
+                                self.triangles[:, [2, 0]]])
+        edges = np.unique(np.sort(edges, axis=1), axis=0)
+        length = np.linalg.norm(V[edges[:, 0]] - V[edges[:, 1]], axis=1)
+        wts = 1.0 / np.maximum(length, 1e-6)
+        Lap = np.zeros((nv, nv))
+        np.add.at(Lap, (edges[:, 0], edges[:, 1]), -wts)
+        np.add.at(Lap, (edges[:, 1], edges[:, 0]), -wts)
+        Lap[np.arange(nv), np.arange(nv)] = -Lap.sum(axis=1)
+        if len(f_idx):
+            self._M = -np.linalg.solve(Lap[np.ix_(f_idx, f_idx)], Lap[np.ix_(f_idx, d_idx)])
+        else:
+            self._M = np.zeros((0, len(d_idx)))
+
+        # ---- rest raster: which triangle covers each pixel in the picture ---------
+        self._L0 = np.full(h * w, -1, dtype=np.int32)
+        ids = np.arange(len(self.triangles), dtype=np.int32)
+        rasterize(V[self.triangles], ids, self.shape, self._L0)
+        if np.any(self._L0 < 0):  # pixel centres on the hull edge missed by round-off
+            miss = np.flatnonzero(self._L0 < 0)
+            from scipy.spatial import cKDTree
+            cent = V[self.triangles].mean(axis=1)
+            _, near = cKDTree(cent).query(np.stack([miss % w, miss // w], -1))
+            self._L0[miss] = near
+        self._px = (np.arange(h * w) % w).astype(np.float64)
+        self._py = (np.arange(h * w) // w).astype(np.float64)
+        self._picture_open = float(np.max(m["inner_lower"][:, 1] - m["inner_upper"][:, 1])) >= 1.0
+        # head region weight for the similarity blend: 1 inside the head, 0 outside
+        head_c = np.array([eyes_c[0], 0.5 * (brow_top + chin[1])])
+        head_r = np.array([1.35 * es0, 0.5 * (chin[1] - brow_top) + 1.2 * ens0])
+        rr = np.sqrt(((self._px - head_c[0]) / head_r[0]) ** 2 + ((self._py - head_c[1]) / head_r[1]) ** 2)
+        self._head_w = (0.5 * (1 + np.cos(np.pi * np.clip((rr - 1.0) / 0.35, 0, 1)))).astype(np.float32)
+        self._pivot = np.array([float(chin[0]), float(chin[1]) + 0.8 * mns0])
+        self._head_radius = _HEAD_RADIUS_ES * es0
+
+    # ------------------------------------------------------------------ driver
+    @staticmethod
+    def _jaw_weight(u: float) -> float:
+        c, mid = JAW_LIP_SHARE["corner"], JAW_LIP_SHARE["middle"]
+        return c + (mid - c) * (1.0 - (2.0 * u - 1.0) ** 2)
+
+    def _gap(self, fap: np.ndarray) -> float:
+        """Inner-lip gap at the middle (px) implied by *fap*, relative to closed lips."""
+        mns = self.fapu["MNS"]
+        return (-fap[3] - fap[4] + JAW_LIP_SHARE["middle"] * fap[2]) * mns
+
+    def vertex_positions(self, fap: np.ndarray) -> np.ndarray:
+        """(N, 2) pixel positions of every mesh vertex for a 68-FAP vector (head rotation excluded)."""
+        fap = np.array(fap, dtype=np.float64)
+        # eyelids meet and stop: upper + lower closure cannot exceed one IRISD0
+        for up_n, lo_n in ((19, 21), (20, 22)):
+            total = fap[up_n - 1] + fap[lo_n - 1]
+            if total > 1024:
+                fap[up_n - 1] *= 1024 / total
+                fap[lo_n - 1] *= 1024 / total
+        drv = self._neutral_d + (self._Gd @ fap).reshape(-1, 2)
+        if self._gap_pose > 0.5:
+            ratio = float(np.clip(self._gap(fap) / self._gap_pose, 0.0, 3.0))
+            drv = drv + ratio * self._residual
+        pos = np.empty_like(self.vertices)
+        pos[self._d_idx] = drv
+        # pressed lips (lower inner lip above the upper) touch at their mean instead
+        iu, il = self._contours["inner_upper"], self._contours["inner_lower"]
+        cross = pos[il, 1] < pos[iu, 1]
+        if np.any(cross):
+            mid = 0.5 * (pos[iu[cross]] + pos[il[cross]])
+            pos[iu[cross]] = mid
+            pos[il[cross]] = mid
+        pos[self._f_idx] = self.vertices[self._f_idx] + self._M @ (pos[self._d_idx] - self.vertices[self._d_idx])
+        return pos
+
+    @staticmethod
+    def effective_fap(values: np.ndarray, driven: np.ndarray) -> np.ndarray:
+        """The FAP vector this face applies: undriven FAPs at rest (0), a missing
+        inner- or outer-lip twin copied from the driven one."""
+        v = np.where(driven, np.asarray(values, dtype=np.float64), 0.0)
+        for i_n, o_n in INNER_TO_OUTER.items():
+            if driven[i_n - 1] and not driven[o_n - 1]:
+                v[o_n - 1] = v[i_n - 1]
+            elif driven[o_n - 1] and not driven[i_n - 1]:
+                v[i_n - 1] = v[o_n - 1]
+        return v
+
+    # ------------------------------------------------------------------ render
+    def render(self, fap: np.ndarray | Mapping[int, float] | None = None, *,
+               static_eps_px: float = _EPS_PX) -> np.ndarray:
+        """Render one frame: (H, W, 3) uint8.
+
+        Parameters
+        ----------
+        fap : 68 FAP values (index = FAP number - 1, FAPU units) or ``{number: value}``;
+            None = neutral. Apply ``effective_fap`` first for wire frames.
+        static_eps_px : vertices that moved less than this many pixels count as
+            static; a negative value sends every triangle through the warp (tests).
+        """
+        f = np.zeros(N_FAPS)
+        if isinstance(fap, Mapping):
+            for n, v in fap.items():
+                f[int(n) - 1] = float(v)
+        elif fap is not None:
+            f[:] = np.asarray(fap, dtype=np.float64)
+        h, w = self.shape
+        pos = self.vertex_positions(f)
+        V = self.vertices
+        moved = np.max(np.abs(pos - V), axis=1) > static_eps_px
+        tri_moving = moved[self.triangles].any(axis=1) if static_eps_px >= 0 else \
+            np.ones(len(self.triangles), dtype=bool)
+        out = self.image.copy()
+        if np.any(tri_moving):
+            self._warp_region(out, pos, tri_moving, f)
+        head = f[47:50]
+        if np.any(head != 0):
+            out = self._head(out, head)
+        return out
+
+    def _warp_region(self, out: np.ndarray, pos: np.ndarray, tri_moving: np.ndarray,
+                     f: np.ndarray) -> None:
+        h, w = self.shape
+        L0 = self._L0
+        region = np.flatnonzero(tri_moving[L0])
+        lab = L0.copy()
+        mt = np.flatnonzero(tri_moving)
+        # hole triangles first (self.triangles is ordered hole-first), lips win
+        rasterize(pos[self.triangles[mt]], mt.astype(np.int32), self.shape, lab)
+        t = lab[region]
+        # affine maps output -> picture for the moving, non-degenerate triangles
+        Q = pos[self.triangles[mt]]
+        S = self.vertices[self.triangles[mt]]
+        Qh = np.concatenate([Q, np.ones((len(mt), 3, 1))], axis=2)  # (T, 3, 3) rows [x y 1]
+        det = np.linalg.det(Qh)
+        ok = np.abs(det) > 1e-12
+        A = np.zeros((len(self.triangles), 3, 2))
+        A[:, 0, 0] = A[:, 1, 1] = 1.0  # identity for the rest
+        if np.any(ok):
+            A[mt[ok]] = np.linalg.solve(Qh[ok], S[ok])  # [x y 1] @ A = source
+        px, py = self._px[region], self._py[region]
+        is_hole = self.hole[t]
+        sel = ~is_hole
+        ts = t[sel]
+        sx = px[sel] * A[ts, 0, 0] + py[sel] * A[ts, 1, 0] + A[ts, 2, 0]
+        sy = px[sel] * A[ts, 0, 1] + py[sel] * A[ts, 1, 1] + A[ts, 2, 1]
+        flat = out.reshape(-1, 3)
+        flat[region[sel]] = sample_bilinear(self.image, sx, sy)
+        if np.any(is_hole):
+            hp = region[is_hole]
+            flat[hp] = self._cavity(px[is_hole], py[is_hole], pos, f)
+
+    def _cavity(self, x: np.ndarray, y: np.ndarray, pos: np.ndarray, f: np.ndarray) -> np.ndarray:
+        """Colours of mouth-hole pixels: the picture's own interior where it has one,
+        else the drawn cavity (dark interior, teeth strips, tongue)."""
+        cv = self.cavity
+        mns0 = self.fapu["MNS"] * 1024
+        iu, il = self._contours["inner_upper"], self._contours["inner_lower"]
+        xu, yu_c = pos[iu, 0], pos[iu, 1]
+        xl, yl_c = pos[il, 0], pos[il, 1]
+        yu = np.interp(x, xu, yu_c)
+        yl = np.interp(x, xl, yl_c)
+        xcr, xcl = xu[0], xu[-1]
+        u = np.clip((x - xcr) / max(xcl - xcr, 1e-6), 0.0, 1.0)
+        d = y - yu
+        e = yl - y
+        # static contact line (skull) in output coordinates, by relative position u
+        nc = self._neutral_inner
+        xn = nc[0, 0] + u * (nc[-1, 0] - nc[0, 0])
+        yn = np.interp(xn, nc[:, 0], nc[:, 1])
+        jaw_w = JAW_LIP_SHARE["corner"] + (JAW_LIP_SHARE["middle"] - JAW_LIP_SHARE["corner"]) * (1 - (2 * u - 1) ** 2)
+        jaw_dy = f[2] * self.fapu["MNS"] * jaw_w
+        depth = np.clip(np.minimum(d, e) / (0.25 * mns0), 0.0, 1.0)[:, None]
+        col = np.array(cv.dark, np.float32) * (1 - depth) + np.array(cv.throat, np.float32) * depth
+        edge = np.clip(np.minimum(u - cv.teeth_span[0], cv.teeth_span[1] - u) / 0.06, 0.0, 1.0)
+        shade = (0.78 + 0.22 * (1 - (2 * u - 1) ** 2))[:, None]
+        # eight teeth per strip, a faint line between neighbours
+        frac = ((u - cv.teeth_span[0]) / (cv.teeth_span[1] - cv.teeth_span[0]) * 8.0) % 1.0
+        gaps = np.where(np.minimum(frac, 1.0 - frac) < 0.05, 0.8, 1.0)[:, None]
+        teeth = np.array(cv.teeth, np.float32) * shade * gaps
+        # tongue: a dome riding on the jaw, raised by FAPs 44 (tip) and 46 (body)
+        raise_px = (0.6 * f[43] + 0.4 * f[45]) * self.fapu["MNS"]
+        tongue_y = yn + jaw_dy + cv.tongue_top * mns0 + 0.35 * mns0 * (2 * u - 1) ** 2 - raise_px
+        is_tongue = (y >= tongue_y)
+        tshade = np.clip(0.75 + 0.25 * (y - tongue_y) / (0.2 * mns0), 0.75, 1.0)[:, None]
+        col = np.where(is_tongue[:, None], np.array(cv.tongue, np.float32) * tshade, col)
+        if not self._picture_open:
+            upper_t = (y <= yn + cv.upper_teeth_edge * mns0) & (edge > 0)
+            lower_t = (y >= yn + jaw_dy + cv.lower_teeth_edge * mns0) & (edge > 0) & \
+                      (y <= yn + jaw_dy + (cv.lower_teeth_edge + 0.12) * mns0)
+            tmask = (upper_t | lower_t)[:, None]
+            blend = edge[:, None]
+            col = np.where(tmask, teeth * blend + col * (1 - blend), col)
+            out = (col + 0.5).astype(np.uint8)
+            return out
+        out = (col + 0.5).astype(np.uint8)
+        # the picture's own interior: upper half rides on the upper lip, lower half on the lower
+        m = self.annotation.mouth
+        pu, pl = m["inner_upper"], m["inner_lower"]
+        x0 = pu[0, 0] + u * (pu[-1, 0] - pu[0, 0])
+        yu0 = np.interp(x0, pu[:, 0], pu[:, 1])
+        yl0 = np.interp(x0, pl[:, 0], pl[:, 1])
+        half = 0.5 * (yl0 - yu0) + 0.5
+        use_up = (d <= e) & (d < half)
+        use_lo = (d > e) & (e < half)
+        if np.any(use_up):
+            out[use_up] = sample_bilinear(self.image, x0[use_up], yu0[use_up] + d[use_up])
+        if np.any(use_lo):
+            out[use_lo] = sample_bilinear(self.image, x0[use_lo], yl0[use_lo] - e[use_lo])
+        return out
+
+    def _head(self, img: np.ndarray, head: np.ndarray) -> np.ndarray:
+        """Head pitch/yaw/roll (AU) as a 2D similarity about the neck, blended into the background."""
+        pitch, yaw, roll = (float(v) * self.fapu["AU"] for v in head)
+        # roll to the face's right tilts the top toward the viewer's left: counter-clockwise
+        # on screen (y down), i.e. the inverse map rotates clockwise.
+        c, s = math.cos(roll), math.sin(roll)
+        tx = self._head_radius * math.sin(yaw)   # turning to its left moves the face to the viewer's right
+        ty = self._head_radius * math.sin(pitch)  # pitch down moves the face down
+        px, py = self._px - self._pivot[0] - tx, self._py - self._pivot[1] - ty
+        # inverse rotation of (px, py) by -roll on screen
+        qx = c * px - s * py + self._pivot[0]
+        qy = s * px + c * py + self._pivot[1]
+        wgt = self._head_w
+        sx = self._px + wgt * (qx - self._px)
+        sy = self._py + wgt * (qy - self._py)
+        return sample_bilinear(img, sx, sy).reshape(img.shape)
+
+
+def _signed_area(t: np.ndarray) -> np.ndarray:
+    return ((t[:, 1, 0] - t[:, 0, 0]) * (t[:, 2, 1] - t[:, 0, 1])
+            - (t[:, 1, 1] - t[:, 0, 1]) * (t[:, 2, 0] - t[:, 0, 0]))
