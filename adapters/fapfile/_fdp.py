@@ -147,8 +147,9 @@ class _Reader:
         except expat.ExpatError as e:
             raise FileFormatError(f"not well-formed XML: {expat.ErrorString(e.code)} "
                                   f"(column {e.offset})", path=self.path, line=e.lineno) from e
-        except RecursionError as e:  # pragma: no cover - expat does not recurse in Python
-            raise self.err("XML nested too deeply") from e
+        except LookupError as e:  # <?xml encoding="..."?> names a codec Python lacks
+            raise FileFormatError(f"XML declares an unknown encoding: {e}", path=self.path,
+                                  line=1) from e
         if not self.root_seen:
             raise FileFormatError("not an .fdp file: the root element is not <xfdp>", path=self.path)
         if self.fapu0 is None:

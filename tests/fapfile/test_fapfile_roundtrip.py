@@ -192,10 +192,18 @@ def _mutate(data: bytes, draw) -> bytes:
     return bytes(buf)
 
 
+class _Files(dict):
+    """The real files' bytes by name (short repr: Hypothesis prints test arguments)."""
+
+    def __repr__(self) -> str:
+        return f"<{len(self)} real files>"
+
+
 @pytest.fixture(scope="module")
 def real_bytes(conformance):
     folder = conformance / "fap"
-    return {p.name: p.read_bytes() for p in sorted(folder.iterdir()) if p.suffix in (".fap", ".bap", ".fdp")}
+    return _Files({p.name: p.read_bytes() for p in sorted(folder.iterdir())
+                   if p.suffix in (".fap", ".bap", ".fdp")})
 
 
 @settings(max_examples=300, suppress_health_check=[HealthCheck.too_slow,
