@@ -1,0 +1,49 @@
+"""libFuzzer (atheris) harness for the wire decoders; run by tests/wire/test_fuzz.py.
+
+Every input goes through every decoder and the topic parser; the only
+exception allowed is ``DecodeError``. A decoded message must re-encode and
+decode to itself. Anything else is a crash: atheris prints the input and
+exits non-zero.
+
+Usage (libFuzzer flags pass through)::
+
+    python tests/wire/atheris_harness.py -runs=20000 CORPUS_DIR
+"""
+from __future__ import annotations
+
+import sys
+
+import atheris
+import msgspec  # noqa: F401  (imported first: instrumenting numpy/msgspec costs seconds, finds nothing)
+import numpy  # noqa: F401
+
+with atheris.instrument_imports():
+    from fapstream import wire
+    from fapstream.errors import DecodeError
+
+DECODERS = [wire.FRAME_DECODER, wire.EVENT_DECODER, wire.AUDIO_DECODER, wire.DATA_DECODER,
+            wire.REQUEST_DECODER]
+ENCODER = wire.Encoder()
+
+
+def one_input(data: bytes) -> None:
+    for decoder in DECODERS:
+        try:
+            msg = decoder.decode(data)
+        except DecodeError:
+            continue
+        assert decoder.decode(ENCODER.encode(msg)) == msg
+    for op in wire.REPLY_TYPES:
+        try:
+            wire.decode_reply(op, data)
+        except DecodeError:
+            pass
+    try:
+        wire.split_topic(data)
+    except DecodeError:
+        pass
+
+
+if __name__ == "__main__":
+    atheris.Setup(sys.argv, one_input)
+    atheris.Fuzz()
