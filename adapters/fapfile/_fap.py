@@ -152,7 +152,7 @@ class FapFile:
 
     def to_messages(self, stream: str = "default", utt: int = 0, start_pts_ns: int = 0,
                     session: int = 0, *, seq0: int = 0, lang: str = "und",
-                    wall_clock: Callable[[], int] | None = None) -> Iterator:
+                    lead_ns: int = 100_000_000, wall_clock: Callable[[], int] | None = None) -> Iterator:
         """The file as wire messages: ``Hello``, ``UtteranceMsg`` (text None, no segments),
         one ``Frame`` per record, ``End`` ("done").
 
@@ -163,6 +163,7 @@ class FapFile:
             ``t_ns = round(i * 1e9 / fps)`` and ``pts_ns = start_pts_ns + t_ns``
             (the record's position, never its frame number, sets its time).
         seq0 : ``seq`` of the first frame.
+        lead_ns : ``hello.lead_ns``, how far ahead of ``pts_ns`` a live sender would send, ns.
         lang : the utterance's language tag ("und": a file says nothing about speech).
         wall_clock : returns wall-clock ns for ``wall_ns``; None writes 0 (a file has no
             send time).
@@ -178,14 +179,12 @@ class FapFile:
             raise ValueError(f"fps {self.fps} is outside the wire's 0 < fps <= 1000")
         wall = wall_clock or (lambda: 0)
         yield wire.Hello(v=1, stream=stream, session=session, fps=float(self.fps), clock="monotonic",
-                         lead_ns=100_000_000, tongue_names=[], artic_names=[],
+                         lead_ns=lead_ns, tongue_names=[], artic_names=[],
                          pts_ns=start_pts_ns, wall_ns=wall())
         yield wire.UtteranceMsg(v=1, stream=stream, utt=utt, lang=lang, text=None, segments=[],
                                 start_pts_ns=start_pts_ns)
-        t_ns = 0
         for i, rec in enumerate(self.records):
             t_ns = round(i * 1e9 / self.fps)
-            viseme = expression = None
             for what, group in (("viseme", rec.viseme), ("expression", rec.expression)):
                 problem = group is not None and _wire_problem(what, group)
                 if problem:

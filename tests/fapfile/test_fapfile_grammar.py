@@ -4,10 +4,9 @@ from __future__ import annotations
 import io
 import warnings
 
-import numpy as np
 import pytest
 
-from fapstream.adapters.fapfile import FormatWarning, read_fap, read_fdp
+from fapstream.adapters.fapfile import read_fap, read_fdp
 from fapstream.errors import FileFormatError
 from fapstream.fap import FapRangeWarning
 
