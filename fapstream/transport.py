@@ -284,7 +284,9 @@ class SubscriberCore:
             return None
         self.lost = True
         last = self._last_frame
-        n_tongue = len(self.hello.tongue_names) if self.hello is not None else 0
+        # one zero per tongue channel: from the hello, or (a late joiner) from the last frame
+        n_tongue = (len(self.hello.tongue_names) if self.hello is not None
+                    else len(last.tongue) if last is not None else 0)
         self._pending.append(neutral_frame(
             self.stream, utt=last.utt if last else 0, seq=last.seq if last else 0,
             t_ns=last.t_ns if last else 0, pts_ns=(last.pts_ns + silence_ns) if last else 0,
