@@ -253,6 +253,11 @@ def fit_param(train: Sequence[Sentence], heldout: Sequence[Sentence], n_units: i
         la0 = np.delete(la0, fixed_alpha)
     x = np.concatenate([np.asarray(T0, dtype=np.float64), la0, np.log(theta_b0), np.log(theta_f0)])
 
+    # bounds (DESIGN: α, θ > 0; here on the logs): θ in [1, 1e4] /s keeps every
+    # window within one sentence (13.8 s at most), α within 1e±4 of the fixed one.
+    lb = np.concatenate([np.full(U, -5.0), np.full(n_alpha, -9.2), np.full(2 * U, 0.0)])
+    ub = np.concatenate([np.full(U, 5.0), np.full(n_alpha, 9.2), np.full(2 * U, 9.2)])
+    x = np.clip(x, lb + 1e-9, ub - 1e-9)
     cache: dict = {}
 
     def both(xv):
@@ -277,7 +282,7 @@ def fit_param(train: Sequence[Sentence], heldout: Sequence[Sentence], n_units: i
     rounds = 0
     for rounds in range(1, max_rounds + 1):
         res = least_squares(lambda v: both(v)[0], x, jac=lambda v: both(v)[1], method="trf",
-                            x_scale="jac", max_nfev=round_nfev,
+                            bounds=(lb, ub), x_scale="jac", max_nfev=round_nfev,
                             tr_solver="lsmr" if sparse else "exact")
         x = res.x
         h = heldout_rmse(x)
