@@ -1,3 +1,286 @@
-"""placeholder"""
-def load_face(*a, **k): raise NotImplementedError
-class CartoonRenderer: pass
+"""``CartoonRenderer``: the stream consumer that turns FAP frames into a 2D animation.
+
+Registered as ``"cartoon"`` (``fapstream.consumer``). Output by file name:
+
+- ``out.mp4`` — H.264 video (imageio-ffmpeg), muxed with the audio the stream
+  carried as ``Audio`` events (AAC), aligned by ``pts_ns``;
+- ``out.gif`` — an animated GIF (Pillow), no audio;
+- ``frames/`` (a folder, or a name without a suffix) — ``frame_00000.png`` ...
+
+Frames are placed on the output's frame grid by ``pts_ns`` (the first frame or
+audio chunk is time 0); a gap repeats the last picture, a late frame is
+dropped and counted (``late``). A ``Lost`` event relaxes the face to rest.
+Live mode is the same consumer fed by a ``Subscriber`` (``feed(renderer,
+subscriber)``); ``on_frame(image, frame)`` sees each rendered picture.
+
+Next: ``fapstream cartoon --help`` (the command), ``docs/cartoon.md``.
+"""
+from __future__ import annotations
+
+import subprocess
+import tempfile
+import wave
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from fapstream.errors import ConfigError, FileFormatError
+
+from .annotation import load_annotation
+from .face import CartoonFace
+
+__all__ = ["CartoonRenderer", "load_face", "read_image", "output_kind"]
+
+
+def read_image(spec: str | Path) -> np.ndarray:
+    """An RGB uint8 picture from a file, or ``skimage:NAME`` for ``skimage.data.NAME()``."""
+    spec = str(spec)
+    if spec.startswith("skimage:"):
+        import skimage.data
+
+        name = spec.split(":", 1)[1]
+        fn = getattr(skimage.data, name, None)
+        if fn is None:
+            raise ConfigError(f"image {spec!r}: skimage.data has no {name!r}")
+        img = np.asarray(fn())
+    else:
+        from PIL import Image
+
+        try:
+            with Image.open(spec) as im:
+                img = np.asarray(im.convert("RGB"))
+        except OSError as e:
+            raise FileFormatError(f"cannot read image: {e}", path=spec) from e
+    if img.ndim == 2:
+        img = np.repeat(img[:, :, None], 3, axis=2)
+    return np.ascontiguousarray(img[:, :, :3].astype(np.uint8))
+
+
+def load_face(image: str | Path | np.ndarray | None = None,
+              annotation: str | Path | None = None) -> CartoonFace:
+    """A ``CartoonFace``: the default cartoon when both are None, else picture + annotation.
+
+    *image* may be omitted when the annotation names its picture (``"image"``).
+    """
+    if image is None and annotation is None:
+        from .default_face import default_face
+
+        return default_face()
+    if annotation is None:
+        raise ConfigError("an image needs its annotation (--annotation FILE.json)")
+    ann = load_annotation(annotation)
+    if image is None:
+        if ann.image is None:
+            raise ConfigError(f"{annotation}: names no image; give --image")
+        image = ann.image if ann.image.startswith("skimage:") else ann.image_path
+    pic = image if isinstance(image, np.ndarray) else read_image(image)
+    return CartoonFace(pic, ann)
+
+
+def output_kind(path: str | Path) -> str:
+    """``"mp4"``, ``"gif"`` or ``"png"`` (a folder) from an output path."""
+    suffix = Path(path).suffix.lower()
+    if suffix in (".mp4", ".gif"):
+        return suffix[1:]
+    if suffix in ("", ".png"):
+        return "png"
+    raise ConfigError(f"output {path}: expected .mp4, .gif or a folder for PNG frames")
+
+
+class CartoonRenderer:
+    """Consumer: render each frame on a ``CartoonFace`` and write a video, GIF or PNGs.
+
+    Parameters
+    ----------
+    output : ``.mp4``, ``.gif`` or a folder (PNG sequence); None renders without writing.
+    face : the face; None = the default cartoon. ``image``/``annotation`` build one instead.
+    fps : output frame rate; None = the stream's ``hello.fps``.
+    on_frame : called with ``(image (H, W, 3) uint8, frame)`` after each render (live display).
+    crf : H.264 quality for MP4 (lower is better; 18 is visually lossless).
+    """
+
+    def __init__(self, output: str | Path | None = None, face: CartoonFace | None = None, *,
+                 image: str | Path | None = None, annotation: str | Path | None = None,
+                 fps: float | None = None, on_frame: Callable[[np.ndarray, Any], None] | None = None,
+                 crf: int = 20) -> None:
+        self.output = None if output is None else Path(output)
+        self.kind = None if output is None else output_kind(output)
+        self.face = face if face is not None else load_face(image, annotation)
+        self.fps = fps
+        self.on_frame = on_frame
+        self.crf = crf
+        self.frames_written = 0
+        self.frames_rendered = 0
+        self.late = 0
+        self.last_image = self.face.render(None)
+        self._t0_ns: int | None = None
+        self._audio: list[tuple[int, bytes]] = []
+        self._audio_fmt: tuple[int, int] | None = None  # (rate, channels)
+        self._gif: list[Any] = []
+        self._writer: Any = None
+        self._tmp: tempfile.TemporaryDirectory | None = None
+        self._closed = False
+        self._opened = False
+        if self.kind == "png":
+            self.output.mkdir(parents=True, exist_ok=True)
+
+    # ---------------------------------------------------------------- protocol
+    def open(self, hello: Any) -> None:
+        if self.fps is None:
+            self.fps = float(hello.fps)
+        self._opened = True
+
+    def apply(self, frame: Any) -> None:
+        if self._closed:
+            raise ConfigError("CartoonRenderer is closed")
+        if self.fps is None:
+            self.fps = 25.0
+        fap = CartoonFace.effective_fap(frame.fap_values(), frame.driven())
+        img = self.face.render(fap)
+        self.frames_rendered += 1
+        self.last_image = img
+        if self.on_frame is not None:
+            self.on_frame(img, frame)
+        if self.output is None:
+            return
+        if self._t0_ns is None:
+            self._t0_ns = int(frame.pts_ns)
+        index = round((int(frame.pts_ns) - self._t0_ns) * self.fps / 1e9)
+        if index < self.frames_written:
+            self.late += 1
+            return
+        while self.frames_written < index:  # a gap: hold the last picture
+            self._write(self._held)
+        self._write(img)
+
+    def on_event(self, event: Any) -> None:
+        kind = getattr(event, "type", None)
+        if kind == "audio":
+            if self._t0_ns is None:
+                self._t0_ns = int(event.pts_ns)
+            fmt = (int(event.rate), int(event.channels))
+            if self._audio_fmt is None:
+                self._audio_fmt = fmt
+            elif fmt != self._audio_fmt:
+                raise ConfigError(f"audio format changed mid-stream: {self._audio_fmt} -> {fmt}")
+            self._audio.append((int(event.pts_ns), bytes(event.pcm)))
+        elif kind == "lost":
+            self.last_image = self.face.render(None)
+            self._held = self.last_image
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        try:
+            if self.kind == "gif" and self._gif:
+                ms = max(20, round(1000 / (self.fps or 25.0)))
+                self._gif[0].save(self.output, save_all=True, append_images=self._gif[1:],
+                                  duration=ms, loop=0, optimize=False, disposal=1)
+            elif self.kind == "mp4" and self._writer is not None:
+                self._writer.close()
+                self._writer = None
+                self._mux()
+        finally:
+            if self._tmp is not None:
+                self._tmp.cleanup()
+                self._tmp = None
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def __enter__(self) -> "CartoonRenderer":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        state = "closed" if self._closed else "open"
+        return (f"<CartoonRenderer {self.kind or 'no output'} {str(self.output or '')!r} "
+                f"{self.frames_written} frames {state}>")
+
+    # ---------------------------------------------------------------- writers
+    @property
+    def _held(self) -> np.ndarray:
+        return getattr(self, "_held_img", self.last_image)
+
+    @_held.setter
+    def _held(self, img: np.ndarray) -> None:
+        self._held_img = img
+
+    def _write(self, img: np.ndarray) -> None:
+        self._held = img
+        n = self.frames_written
+        if self.kind == "png":
+            from PIL import Image
+
+            Image.fromarray(img).save(self.output / f"frame_{n:05d}.png")
+        elif self.kind == "gif":
+            from PIL import Image
+
+            self._gif.append(Image.fromarray(img).quantize(colors=255, method=Image.Quantize.MEDIANCUT))
+        elif self.kind == "mp4":
+            if self._writer is None:
+                self._start_mp4(img.shape)
+            self._writer.send(np.ascontiguousarray(img))
+        self.frames_written += 1
+
+    def _start_mp4(self, shape: tuple[int, ...]) -> None:
+        import imageio_ffmpeg
+
+        h, w = shape[:2]
+        if w % 2 or h % 2:
+            raise ConfigError(f"MP4 (yuv420p) needs even picture sizes, got {w}x{h}")
+        self._tmp = tempfile.TemporaryDirectory(prefix="fapstream-cartoon-")
+        self._video_tmp = Path(self._tmp.name) / "video.mp4"
+        self._writer = imageio_ffmpeg.write_frames(
+            str(self._video_tmp), (w, h), fps=self.fps, codec="libx264", pix_fmt_out="yuv420p",
+            quality=None, output_params=["-crf", str(self.crf), "-preset", "veryfast"],
+            macro_block_size=1)
+        self._writer.send(None)  # start the generator
+
+    def audio_track(self) -> tuple[np.ndarray, int] | None:
+        """The received audio on the video's clock: (int16 (n, channels), rate), or None."""
+        if not self._audio or self._audio_fmt is None:
+            return None
+        rate, ch = self._audio_fmt
+        t0 = self._t0_ns or 0
+        pieces = []
+        end = 0
+        for pts, pcm in self._audio:
+            samples = np.frombuffer(pcm, dtype="<i2").reshape(-1, ch)
+            start = round((pts - t0) * rate / 1e9)
+            if start < 0:
+                samples = samples[-start:]
+                start = 0
+            pieces.append((start, samples))
+            end = max(end, start + len(samples))
+        out = np.zeros((end, ch), dtype=np.int16)
+        for start, samples in pieces:
+            out[start:start + len(samples)] = samples
+        return out, rate
+
+    def _mux(self) -> None:
+        import imageio_ffmpeg
+
+        track = self.audio_track()
+        if track is None:
+            Path(self._video_tmp).replace(self.output)
+            return
+        samples, rate = track
+        wav = Path(self._tmp.name) / "audio.wav"
+        with wave.open(str(wav), "wb") as wf:
+            wf.setnchannels(samples.shape[1])
+            wf.setsampwidth(2)
+            wf.setframerate(rate)
+            wf.writeframes(samples.astype("<i2").tobytes())
+        cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error", "-i", str(self._video_tmp),
+               "-i", str(wav), "-c:v", "copy", "-c:a", "aac", "-b:a", "128k", str(self.output)]
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        if done.returncode != 0:
+            raise FileFormatError(f"ffmpeg could not mux the audio: "
+                                  f"{done.stderr.strip().splitlines()[-1:] or done.returncode}",
+                                  path=str(self.output))

@@ -204,7 +204,10 @@ class CartoonFace:
     fapu : dict of FAPU in pixels (MW, MNS, ENS, ES, IRISD) and AU (radians).
     feature_points : neutral (closed-mouth) MPEG-4 feature points, pixels, y down.
     vertices, triangles, hole : the mesh (picture positions), (T, 3) ints, (T,) bool.
-    mouth_box : (x0, y0, x1, y1) pixels: everything the jaw and lips move lies inside.
+    mouth_box : (x0, y0, x1, y1) pixels: everything the jaw and lips move lies inside
+        (half a mouth width beside the outer corners, from the bottom of the nose,
+        FP 9.15, to one MNS0 below the chin, FP 2.1).
+    last_cavity : flat pixel indices (y * W + x) the last ``render`` drew as mouth cavity.
     """
 
     def __init__(self, image: np.ndarray, annotation: Annotation, *, cavity: Cavity | None = None,
@@ -608,6 +611,7 @@ class CartoonFace:
         tri_moving = moved[self.triangles].any(axis=1) if static_eps_px >= 0 else \
             np.ones(len(self.triangles), dtype=bool)
         out = self.image.copy()
+        self.last_cavity = np.zeros(0, dtype=np.int64)
         if np.any(tri_moving):
             self._warp_region(out, pos, tri_moving, f)
         head = f[47:50]
@@ -645,6 +649,7 @@ class CartoonFace:
         flat[region[sel]] = sample_bilinear(self.image, sx, sy)
         if np.any(is_hole):
             hp = region[is_hole]
+            self.last_cavity = hp
             flat[hp] = self._cavity(px[is_hole], py[is_hole], pos, f)
 
     def _cavity(self, x: np.ndarray, y: np.ndarray, pos: np.ndarray, f: np.ndarray) -> np.ndarray:
