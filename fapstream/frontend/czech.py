@@ -23,8 +23,9 @@ Output symbols are the Czech set of DESIGN §3 (``fapstream.phones``). Two stage
 
 Choices that are documented in ``docs/frontend.md``: Bohemian [sx] for
 word-internal s+h (``shoda`` → ``s x o d a``); a glide j between i/í and a
-following vowel (``rádio`` → ``r A D i j o``); geminate letters kept as two
-phones only across a prefix boundary.
+following vowel (``rádio`` → ``r A d i j o``); inside a word, doubled
+consonants are one phone (``oddíl``, ``rozsáhlý``) and t+s, t+š, t+c, t+č
+coalesce into the affricate (``dětský`` → ``D e c k I``).
 
 Next: ``fapstream.frontend.numbers`` (digits, abbreviations), ``fapstream.frontend``
 (``text_to_utterance``).
@@ -63,7 +64,9 @@ WORD_RULES: tuple[tuple[str, str, str, str, str], ...] = (
     ("eu", "&", "", "", "diphthong eu"),
     # ex + vowel at the word start is voiced [egz] (existence, exotický, exil)
     ("x", "g z", "^e$", f"^{_V}", "ex+vowel"),
+    ("xh", "g z", "^e$", "", "exh = egz"),
     ("x", "k s", "", "", "x = ks"),
+    ("qu", "k v", "", "", "qu = kv"),
     ("q", "k v", "", "", "q = kv"),
     ("w", "v", "", "", "w = v"),
     # d, t, n + ě/i/í are palatal ď, ť, ň (HARD_DTN_PATTERNS are checked first)
@@ -81,12 +84,13 @@ WORD_RULES: tuple[tuple[str, str, str, str, str], ...] = (
     ("i", "i j", "", f"^{_V}", "hiatus i+V"),
     ("í", "I j", "", f"^{_V}", "hiatus í+V"),
     ("y", "i j", "", f"^{_V}", "hiatus i+V"),
-    # doubled letters inside a word are one phone (cenný, dcerra is not Czech)
-    ("nn", "n", "", "", "geminate nn"),
-    ("ss", "s", "", "", "geminate ss"),
-    ("tt", "t", "", "", "geminate tt"),
-    ("ll", "l", "", "", "geminate ll"),
-    ("mm", "m", "", "", "geminate mm"),
+    # -ism- in loanwords is voiced [ɪzm] (socialismus, organismus)
+    ("s", "z", "i$", "^m", "-ism-"),
+    # ei in loanwords is [ej] (Suleiman, Rainer -> ai stays two vowels)
+    ("ei", "e j", "", "", "ei = ej"),
+    # doubled nn before i/í/ě is one palatal ň (cenný but karcinogenní)
+    ("nn", "~", "", "^[ií]", "geminate nní"),
+    ("nně", "~ e", "", "", "geminate nně"),
     # single letters
     ("a", "a", "", "", "letter"), ("á", "A", "", "", "letter"), ("b", "b", "", "", "letter"),
     ("c", "c", "", "", "letter"), ("č", "C", "", "", "letter"), ("d", "d", "", "", "letter"),
@@ -112,8 +116,8 @@ WORD_RULES: tuple[tuple[str, str, str, str, str], ...] = (
 # dictionary (docs/frontend.md), each one hard in >= 70 % of the words it hits;
 # native suffixes like -tivý (poctivý) and -nický (hornický) are left soft.
 HARD_DTN_PATTERNS: tuple[str, ...] = (
-    r"tick", r"tik", r"tiv[niuao]", r"tism", r"tist", r"titu", r"tifi", r"tiz[oau]",
-    r"tic[ikeí]", r"ting", r"tion", r"tie$", r"tii", r"tiér", r"(?<=tech)ni", r"niko",
+    r"tick", r"(?<!š)tik", r"tiv[niuaoy]", r"tiv$", r"tism", r"tist", r"titu", r"tifi",
+    r"tiz[oau]", r"tic[ik]", r"tičt", r"tií", r"(?<=p)tim", r"ting", r"tion", r"tie$", r"tii", r"tiér", r"(?<=tech)ni", r"niko",
     r"(?<=niko)tin", r"dis", r"dia", r"dio", r"dip", r"dir", r"dif", r"dig", r"dikt",
     r"dik[aceo]", r"dick", r"die", r"dii", r"dium", r"dita", r"(?<=me)di", r"(?<=au)di",
     r"(?<=ra)di", r"(?<=stu)di", r"(?<=kan)di", r"nist", r"nism", r"niz[oau]", r"nie$",
@@ -132,10 +136,8 @@ GLOTTAL_PREFIXES: tuple[str, ...] = (
 # Word starts where a listed prefix is not a prefix (or the vowels form a
 # diphthong anyway): pouze, pouto, doufat, proud, neutrální, poezie, naivní.
 NO_GLOTTAL_PREFIX_STEMS: tuple[str, ...] = (
-    "pouz", "pout", "pouh", "pouš", "pouť", "poup", "pouli", "poust", "doufa", "douš",
-    "proud", "prout", "neur", "neut", "neon", "neo", "poez", "poet", "poem", "naiv",
-    "zauš", "nauš", "naos", "proa", "proe", "proi", "douč", "neum", "vyo", "poi", "noe",
-    "doem",
+    "pouz", "pout", "pouh", "pouš", "pouť", "poup", "poust", "douf", "doub", "douš", "proud",
+    "prout", "neur", "neut", "neon", "neol", "poez", "poet", "poem", "naiv",
 )
 
 # One-syllable and non-syllabic prepositions: proclitic, they form one
@@ -161,6 +163,10 @@ _VOICED_OBS = frozenset(_TO_VOICELESS) | {"R"}
 _NON_TRIGGERS = frozenset({"v", "R", "^"})
 _VOWELS = frozenset("aAeEiIoOuU@%&")
 _PAUSE = "#"
+# inside a word, (first, second) -> one phone: t + s/š/c/č is the affricate
+# (dětský, podšít, otce); d/t/n before its own palatal is that palatal (oddíl)
+_COALESCE = {("t", "s"): "c", ("t", "S"): "C", ("t", "c"): "c", ("t", "C"): "C",
+             ("d", "D"): "D", ("t", "T"): "T", ("n", "~"): "~"}
 
 
 @dataclass(frozen=True)
@@ -289,13 +295,27 @@ def apply_phrase_rules(words: Sequence[Word]) -> list[str]:
         if seq[i] == "R" and word_of[i - 1] == word_of[i] and seq[i - 1] in _VOICELESS_OBS \
                 and seq[i - 1] != "?":
             seq[i] = "^"
-    # nasal place assimilation: n -> ŋ before k/g, m -> ɱ before f/v
+    # nasal place assimilation: n -> ŋ before k/g; m, n -> ɱ before f/v (tramvaj, konvice)
     for i in range(n - 1):
         if seq[i] == "n" and seq[i + 1] in ("k", "g"):
             seq[i] = "N"
-        elif seq[i] == "m" and seq[i + 1] in ("f", "v"):
+        elif seq[i] in ("m", "n") and seq[i + 1] in ("f", "v"):
             seq[i] = "M"
-    return seq
+    # inside a word: t + s/š/c/č coalesce into one affricate (dětský, podšít, výtce)
+    # and doubled consonants are one phone (oddíl, rozsáhlý, lobbista)
+    out: list[str] = []
+    out_word: list[int] = []
+    for ph, w in zip(seq, word_of):
+        if out and out_word[-1] == w:
+            prev = out[-1]
+            if (prev, ph) in _COALESCE:
+                out[-1] = _COALESCE[(prev, ph)]
+                continue
+            if prev == ph and ph not in _VOWELS and ph != "?":
+                continue
+        out.append(ph)
+        out_word.append(w)
+    return out
 
 
 def make_words(texts: Iterable[str]) -> list[Word]:
