@@ -23,8 +23,9 @@ and derives the conversions:
 >>> mpeg4_to_oculus(10), oculus_to_mpeg4("ih"), mpeg4_to_vrm(11)
 ('aa', 12, {'ee': 1.0})
 
-Only numpy is needed (no scipy): the bounded solve is a small active-set loop
-over a precomputed pseudo-inverse.
+Only numpy is needed (no scipy): frames whose pseudo-inverse solution lies in
+the box (the usual case) cost one matrix product; the others go through a
+small bounded-variable least-squares loop (BVLS).
 
 Next: ``fapstream.adapters.usd`` uses these tables to drive a face somebody
 else built.
@@ -272,28 +273,39 @@ class ArkitMap:
         return out[0] if single else out
 
     def _bounded(self, b: np.ndarray) -> np.ndarray:
-        """Box-constrained least squares by a small active-set loop (≤ 2·axes passes)."""
-        n = len(self._axes)
-        fixed = np.zeros(n, dtype=bool)
-        x = np.zeros(n)
-        for _ in range(2 * n):
-            free = ~fixed
-            if not free.any():
-                break
-            rhs = b - self._A[:, fixed] @ x[fixed]
-            x[free] = np.linalg.lstsq(self._A[:, free], rhs, rcond=None)[0]
-            over = free & ((x < self._lo) | (x > self._hi))
-            if not over.any():
-                # Release bound variables whose gradient points back inside.
-                g = self._A.T @ (self._A @ x - b)
-                release = fixed & (((x <= self._lo) & (g < -1e-12)) | ((x >= self._hi) & (g > 1e-12)))
-                if not release.any():
+        """Box-constrained least squares (Stark & Parker's BVLS): free variables
+        are solved exactly, a step that would leave the box stops at the first
+        bound, and the variable whose gradient most wants back in is released
+        until the KKT conditions hold."""
+        A, lo, hi = self._A, self._lo, self._hi
+        x = np.clip(self._pinv @ b, lo, hi)
+        free = (x > lo) & (x < hi)
+        tol = 1e-10
+        for _ in range(10 * len(x)):
+            for _ in range(len(x) + 1):  # solve on the free set, stepping back into the box
+                if not free.any():
                     break
-                fixed &= ~release
-                continue
-            x = np.clip(x, self._lo, self._hi)
-            fixed |= over
-        return np.clip(x, self._lo, self._hi)
+                rhs = b - A[:, ~free] @ x[~free]
+                z = np.linalg.lstsq(A[:, free], rhs, rcond=None)[0]
+                xf = x[free]
+                out = (z < lo[free]) | (z > hi[free])
+                if not out.any():
+                    x[free] = z
+                    break
+                bound = np.where(z < lo[free], lo[free], hi[free])
+                alpha = np.min((bound[out] - xf[out]) / (z[out] - xf[out]))
+                x[free] = np.clip(xf + alpha * (z - xf), lo[free], hi[free])
+                idx = np.flatnonzero(free)
+                hit = (x[idx] <= lo[idx] + tol) | (x[idx] >= hi[idx] - tol)
+                x[idx[hit]] = np.where(x[idx[hit]] <= lo[idx[hit]] + tol, lo[idx[hit]], hi[idx[hit]])
+                free[idx[hit]] = False
+            g = A.T @ (b - A @ x)  # descent direction of the cost
+            want = np.where(~free & (x <= lo) & (g > tol), g, 0.0) \
+                + np.where(~free & (x >= hi) & (g < -tol), -g, 0.0)
+            if not want.any():
+                break
+            free[int(np.argmax(want))] = True
+        return np.clip(x, lo, hi)
 
     def weights_array(self, weights: Mapping[str, float] | np.ndarray) -> np.ndarray:
         """A (52,) float64 array from a name -> weight mapping or an array."""
@@ -366,6 +378,7 @@ def arkit_to_fap(weights: Mapping[str, float] | np.ndarray, *, mirror: bool = Fa
 # ------------------------------------------------------------------ visemes
 
 VRM_PRESETS: tuple[str, ...] = ("aa", "ih", "ou", "ee", "oh")
+N_AZURE = 22  # Azure viseme ids 0..21 (the SAPI viseme set)
 
 
 @dataclass(frozen=True)
@@ -375,8 +388,6 @@ class _Visemes:
     to_azure: tuple[int, ...]
     vrm: tuple[Mapping[str, float], ...]
     vrm_index: Mapping[str, int]      # VRM 1.0 or 0.x preset -> MPEG-4 viseme
-    azure: tuple[Mapping[str, Any], ...]  # azure id -> row of azure_visemes.toml
-    from_azure: tuple[int, ...]
 
 
 @lru_cache(maxsize=1)
@@ -407,13 +418,12 @@ def _visemes() -> _Visemes:
             vidx[next(iter(w))] = i
     for p, p0 in t.get("vrm0_presets", {}).items():
         vidx[p0] = vidx[p]
-    az = azure_visemes()
     to_az = tuple(int(r["azure"]) for r in rows)
     for i, a in enumerate(to_az):
-        if not 0 <= a < len(az):
-            raise FileFormatError(f"viseme {i}: azure = {a} is not an Azure viseme id", path=path)
-    from_az = tuple(int(r["mpeg4"]) for r in az)
-    return _Visemes(oculus, oidx, to_az, tuple(vrm), vidx, az, from_az)
+        if not 0 <= a < N_AZURE:
+            raise FileFormatError(f"viseme {i}: azure = {a} is not an Azure viseme id 0..21",
+                                  path=path)
+    return _Visemes(oculus, oidx, to_az, tuple(vrm), vidx)
 
 
 @lru_cache(maxsize=1)
@@ -425,7 +435,7 @@ def azure_visemes() -> tuple[Mapping[str, Any], ...]:
     if not isinstance(rows, list):
         raise FileFormatError("expected [[viseme]] tables", path=path)
     rows = sorted(rows, key=lambda r: r.get("id", -1))
-    if [r.get("id") for r in rows] != list(range(22)):
+    if [r.get("id") for r in rows] != list(range(N_AZURE)):
         raise FileFormatError("Azure viseme ids must be 0..21, once each", path=path)
     for r in rows:
         m = r.get("mpeg4")
@@ -462,11 +472,10 @@ def mpeg4_to_azure(viseme: int) -> int:
 
 def azure_to_mpeg4(azure_id: int) -> int:
     """MPEG-4 viseme (0..14) for an Azure viseme id (0..21); many-to-one."""
-    v = _visemes()
     if isinstance(azure_id, bool) or not isinstance(azure_id, (int, np.integer)) \
-            or not 0 <= azure_id < len(v.from_azure):
-        raise ValueError(f"Azure viseme id must be 0..{len(v.from_azure) - 1}, got {azure_id!r}")
-    return v.from_azure[int(azure_id)]
+            or not 0 <= azure_id < N_AZURE:
+        raise ValueError(f"Azure viseme id must be 0..{N_AZURE - 1}, got {azure_id!r}")
+    return int(azure_visemes()[int(azure_id)]["mpeg4"])
 
 
 def mpeg4_to_vrm(viseme: int) -> dict[str, float]:

@@ -1,0 +1,140 @@
+"""``UsdConsumer``: the live consumer (registered as ``"usd"``).
+
+It follows the Consumer protocol (``open(hello)``, ``apply(frame)``,
+``on_event(event)``, ``close()``): the stage is created when the ``Hello``
+arrives (its ``fps`` becomes ``timeCodesPerSecond``), every frame becomes a
+time sample, and the file is saved every ``save_every_s`` seconds of the
+injected clock and at ``close()`` — crash-safe, because each save replaces the
+file atomically. A ``Lost`` event (the producer fell silent) adds a rest-pose
+sample one frame after the last one, so the face relaxes as it would live.
+"""
+from __future__ import annotations
+
+import logging
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+from fapstream.consumer import Lost
+from fapstream.errors import ConfigError
+from fapstream.wire import Frame, Hello
+
+from .writer import USD_SUFFIXES, AnimationWriter, MappedFace, UsdFace
+
+__all__ = ["UsdConsumer", "resolve_face"]
+
+log = logging.getLogger(__name__)
+
+
+def resolve_face(face: Any = None, mapping: Any = None) -> UsdFace:
+    """A ``UsdFace`` from what a user names.
+
+    ``face`` None = our default rig face; a folder = a spline-rig face folder;
+    a ``.usd*`` file = somebody else's face, which needs ``mapping`` (a
+    face-mapping TOML); an object with ``author()`` is used as it is.
+    """
+    if face is not None and hasattr(face, "author"):
+        return face
+    if face is not None and Path(face).suffix.lower() in USD_SUFFIXES + (".usdz",):
+        if mapping is None:
+            raise ConfigError(f"{face}: a USD face needs a mapping file (--mapping FILE.toml) "
+                              "saying which of its blendshapes and joints the FAPs drive")
+        return MappedFace(face, mapping)
+    if mapping is not None:
+        raise ConfigError("a mapping file applies to a USD face (--face FILE.usd), not to our rig")
+    from .rig import RigFace
+
+    return RigFace.from_path(face)
+
+
+class UsdConsumer:
+    """Write a stream to a UsdSkel file as it arrives.
+
+    Parameters
+    ----------
+    path : output .usda / .usdc / .usd.
+    face : see ``resolve_face`` (default: our default rig face).
+    mapping : face-mapping TOML for a USD ``face``.
+    save_every_s : seconds (of *clock*) between saves; None = only at close.
+    clock : monotonic nanoseconds (injected for tests).
+
+    Attributes
+    ----------
+    writer : the ``AnimationWriter`` (None before ``open``).
+    frames : frames applied.
+    """
+
+    def __init__(self, path: str | Path, *, face: Any = None, mapping: Any = None,
+                 save_every_s: float | None = 5.0,
+                 clock: Callable[[], int] = time.monotonic_ns) -> None:
+        if save_every_s is not None and not save_every_s > 0:
+            raise ConfigError(f"save_every_s must be positive or None, got {save_every_s!r}")
+        self.path = Path(path)
+        self._face = resolve_face(face, mapping)
+        self._save_every_ns = None if save_every_s is None else int(save_every_s * 1e9)
+        self._clock = clock
+        self._last_save_ns = 0
+        self.writer: AnimationWriter | None = None
+        self.frames = 0
+        self._closed = False
+        self._hello: Hello | None = None
+
+    def __repr__(self) -> str:
+        state = "closed" if self._closed else ("open" if self.writer else "waiting for hello")
+        return f"UsdConsumer({str(self.path)!r}, frames={self.frames}, {state})"
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def open(self, hello: Hello) -> None:
+        if self._closed:
+            raise ConfigError("UsdConsumer is closed")
+        if self.writer is not None:
+            self.on_event(hello)
+            return
+        self._hello = hello
+        self.writer = AnimationWriter(self.path, self._face, hello.fps)
+        self._last_save_ns = self._clock()
+
+    def apply(self, frame: Frame) -> None:
+        if self.writer is None:
+            raise ConfigError("UsdConsumer.apply before open(hello): the fps is not known yet")
+        self.writer.add(frame)
+        self.frames += 1
+        if self._save_every_ns is not None:
+            now = self._clock()
+            if now - self._last_save_ns >= self._save_every_ns:
+                self.writer.save()
+                self._last_save_ns = now
+
+    def on_event(self, event: Any) -> None:
+        if self.writer is None:
+            return
+        if isinstance(event, Lost):
+            if self.writer.last_tc is not None:
+                self.writer.add_rest(self.writer.last_tc + 1)
+        elif isinstance(event, Hello) and self._hello is not None:
+            if event.fps != self._hello.fps:
+                log.warning("%s: stream fps changed from %s to %s; time codes keep %s",
+                            self.path, self._hello.fps, event.fps, self._hello.fps)
+
+    def save(self) -> Path | None:
+        """Save now (None before ``open``)."""
+        if self.writer is None:
+            return None
+        self._last_save_ns = self._clock()
+        return self.writer.save()
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        if self.writer is not None:
+            self.writer.save()
+
+    def __enter__(self) -> "UsdConsumer":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
