@@ -244,7 +244,7 @@ def pruning_sequence(left, right, impurity, n_samples) -> np.ndarray:
     R = impurity * n_samples / n_samples[0]
     alive = np.ones(n, dtype=bool)
     is_leaf = left < 0
-    prune_at = np.full(n, -np.inf)
+    prune_at = np.where(is_leaf, -np.inf, np.inf)
     parent = np.full(n, -1)
     inner = np.nonzero(~is_leaf)[0]
     parent[left[inner]] = inner
@@ -272,6 +272,8 @@ def pruning_sequence(left, right, impurity, n_samples) -> np.ndarray:
                 while stack:  # the subtree below disappears
                     j = stack.pop()
                     alive[j] = False
+                    if left[j] >= 0 and prune_at[j] == np.inf:
+                        prune_at[j] = alpha_prev  # gone with its ancestor
                     if left[j] >= 0:
                         stack += [left[j], right[j]]
     return prune_at
