@@ -88,7 +88,8 @@ def build_foreign_face(path: Path) -> Path:
 
 @pytest.fixture
 def foreign_face(tmp_path: Path) -> tuple[Path, Path]:
-    face = build_foreign_face(tmp_path / "theirs" / "face.usda") if (tmp_path / "theirs").mkdir() is None else None
+    (tmp_path / "theirs").mkdir()
+    face = build_foreign_face(tmp_path / "theirs" / "face.usda")
     mapping = tmp_path / "face_mapping.toml"
     mapping.write_text(MAPPING)
     return face, mapping
