@@ -155,8 +155,10 @@ class CartoonRenderer:
         self._write(img)
 
     def on_event(self, event: Any) -> None:
-        kind = getattr(event, "type", None)
-        if kind == "audio":
+        from fapstream.consumer import Lost
+        from fapstream.wire import Audio
+
+        if isinstance(event, Audio):
             if self._t0_ns is None:
                 self._t0_ns = int(event.pts_ns)
             fmt = (int(event.rate), int(event.channels))
@@ -165,7 +167,7 @@ class CartoonRenderer:
             elif fmt != self._audio_fmt:
                 raise ConfigError(f"audio format changed mid-stream: {self._audio_fmt} -> {fmt}")
             self._audio.append((int(event.pts_ns), bytes(event.pcm)))
-        elif kind == "lost":
+        elif isinstance(event, Lost):
             self.last_image = self.face.render(None)
             self._held = self.last_image
 
