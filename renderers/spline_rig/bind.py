@@ -1,0 +1,355 @@
+"""Binding a face once: imprints, deformation zones, the sparse matrix ``W``, jaw weights.
+
+For each curve (DESIGN §8.3):
+
+1. sample the neutral spline at M points (``splines.spline_basis``);
+2. **imprint**: each sample's nearest vertex of the curve's mesh; a sample
+   that sits on a control point imprints that point's own vertex, and near
+   ties (CANDIDE's closed mouth has upper and lower inner-lip vertices in the
+   same place) go to the vertex geodesically closer to the sample's own
+   segment; a vertex claimed by several samples keeps the nearest one;
+3. **zones**: multi-source Dijkstra over the mesh edges (edge lengths) from
+   the imprints, cut at the zone radius ``r``: every vertex reached stores
+   its nearest sample ``j_k`` and distance ``D_k``.
+
+The per-vertex weights of the chosen scheme are baked into ``W`` (vertices x
+all samples, CSR, float32) so a frame is ``V + W @ dS``.
+
+The jaw weight of a skin vertex (1 = moves with the jaw) is an inverse-distance
+blend over geodesic distances to the jaw's anchor points: 1 at the chin
+points, ``lower_lip_share`` (scaled by the rotation's own lever arm) at the
+lower-lip points, 0 at the fixed points, faded to 0 at ``radius`` from the
+nearest jaw point.
+
+Results are cached in ``cache_dir`` (only when given) under the face's
+content hash.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .face import Curve, Face
+from .splines import chord_parameter, spline_basis
+
+__all__ = ["Binding", "bind", "edge_graph", "weights_of", "SCHEMES"]
+
+log = logging.getLogger(__name__)
+SCHEMES = ("extended", "basic")
+_CACHE_VERSION = 3
+_LOWER_LIP_POINTS = ("2.3", "2.8", "2.9", "8.2", "8.7", "8.8")
+
+
+@dataclass
+class Binding:
+    """What a rig needs per frame, computed once per face and scheme."""
+
+    point_names: list[str]              # control points (FPs and extra points), row order of dP
+    B: np.ndarray                       # (S, P) spline bases of all curves stacked
+    curve_slices: dict[str, slice]      # curve name -> its rows of B
+    W: dict[str, "object"]              # mesh -> CSR (n_vertices, S)
+    zone: dict[str, dict[str, np.ndarray]]  # mesh -> curve -> vertex indices in its zone
+    jaw_weight: np.ndarray              # (n_skin,) 0..1
+    samples: np.ndarray                 # (S, 3) neutral sample positions
+
+
+def edge_graph(V: np.ndarray, F: np.ndarray):
+    """Symmetric CSR adjacency of a triangle mesh weighted by edge length."""
+    import scipy.sparse as sp
+    e = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    e = np.sort(e, axis=1)
+    e = np.unique(e, axis=0)
+    e = e[e[:, 0] != e[:, 1]]
+    w = np.linalg.norm(V[e[:, 0]].astype(float) - V[e[:, 1]], axis=1)
+    w = np.maximum(w, 1e-12)   # coincident vertices stay connected (0 would drop the edge)
+    n = len(V)
+    g = sp.coo_matrix((np.concatenate([w, w]), (np.concatenate([e[:, 0], e[:, 1]]),
+                                                np.concatenate([e[:, 1], e[:, 0]]))), shape=(n, n))
+    return g.tocsr()
+
+
+def weights_of(curve: Curve, D: np.ndarray, scheme: str) -> tuple[np.ndarray, np.ndarray]:
+    """(numerator, w_b) per vertex-curve entry at zone distances ``D``.
+
+    extended: numerator = w_f w_b w_o; basic (the seed's): w_b w_o. The caller
+    divides by the sum of w_b over the curves reaching the vertex.
+    """
+    r = curve.radius
+    x = np.clip(D / r, 0.0, 1.0)
+    wb = 0.5 * (np.cos(np.pi * x) + 1.0)
+    if curve.weight == "cos2":
+        wb = wb * wb
+    wo = (1.0 + np.exp(-curve.c2)) / (1.0 + np.exp(curve.c1 * x - curve.c2))  # w_o(0) = 1
+    if scheme == "extended":
+        wf = 0.5 * (np.cos(np.pi * x) + 1.0)
+        return wf * wb * wo, wb
+    return wb * wo, wb
+
+
+def _points_of(face: Face, name: str) -> np.ndarray:
+    if name in face.feature_points:
+        return np.asarray(face.feature_points[name], float)
+    mesh, vi, _ = face.extra_points[name]
+    return face.meshes[mesh][0][vi].astype(float)
+
+
+def _vertex_of(face: Face, name: str) -> int | None:
+    if name in face.fp_vertex:
+        return face.fp_vertex[name][1]
+    if name in face.extra_points:
+        return face.extra_points[name][1]
+    return None
+
+
+def _imprint(V, graph, curve: Curve, P: np.ndarray, knot_v: list, samples: np.ndarray):
+    """Imprint vertex per sample (see the module docstring)."""
+    from scipy.sparse.csgraph import dijkstra
+    from scipy.spatial import cKDTree
+    M = len(samples)
+    tree = cKDTree(V)
+    k = min(8, len(V))
+    dist, cand = tree.query(samples, k=k)
+    dist = np.atleast_2d(dist).reshape(M, k)
+    cand = np.atleast_2d(cand).reshape(M, k)
+    # knot parameter positions and each sample's segment
+    n = len(P)
+    if n == 1:
+        imp = cand[:, 0].copy()
+        if knot_v[0] is not None:
+            imp[:] = knot_v[0]
+        return imp
+    t = chord_parameter(P, curve.closed)
+    ts = np.linspace(0.0, t[-1], M, endpoint=not curve.closed)
+    seg = np.clip(np.searchsorted(t, ts, side="right") - 1, 0, len(t) - 2)
+    known = [v for v in knot_v if v is not None]
+    score = dist.copy()
+    if known:
+        G = dijkstra(graph, directed=False, indices=np.array(known), limit=4 * curve.radius)
+        G = np.where(np.isfinite(G), G, 4 * curve.radius)
+        rows = {}
+        j = 0
+        for i, v in enumerate(knot_v):
+            if v is not None:
+                rows[i] = j
+                j += 1
+        for s in range(M):
+            a, b = seg[s], (seg[s] + 1) % n
+            g = [G[rows[i], cand[s]] for i in (a, b) if i in rows]
+            if g:
+                score[s] += 0.02 * np.min(g, axis=0)
+    imp = cand[np.arange(M), np.argmin(score, axis=1)]
+    # a sample on a control point imprints that point's own vertex
+    for i, v in enumerate(knot_v):
+        if v is None:
+            continue
+        ti = t[i]
+        s = int(np.argmin(np.abs(ts - ti) if not curve.closed else
+                          np.minimum(np.abs(ts - ti), t[-1] - np.abs(ts - ti))))
+        imp[s] = v
+    return imp
+
+
+def _zones(face: Face, mesh: str, curves: list[Curve], offsets: dict, samples_all: np.ndarray, scheme: str):
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import dijkstra
+    V, F = face.meshes[mesh]
+    V = V.astype(float)
+    graph = edge_graph(V, F)
+    rows, cols, num, wbs, curve_id = [], [], [], [], []
+    zone = {}
+    for ci, c in enumerate(curves):
+        P = np.array([_points_of(face, p) for p in c.points])
+        knot_v = [_vertex_of(face, p) for p in c.points]
+        sl = offsets[c.name]
+        S = samples_all[sl]
+        imp = _imprint(V, graph, c, P, knot_v, S)
+        d_imp = np.linalg.norm(V[imp] - S, axis=1)
+        # a vertex claimed by several samples keeps the nearest sample
+        order = np.lexsort((np.arange(len(imp)), d_imp))
+        src_vertex, first = np.unique(imp[order], return_index=True)
+        src_sample = order[first]
+        dist, _, src = dijkstra(graph, directed=False, indices=src_vertex, limit=c.radius,
+                                min_only=True, return_predecessors=True)
+        reached = np.where(np.isfinite(dist) & (dist < c.radius))[0]
+        sample_of_vertex = np.full(len(V), -1)
+        sample_of_vertex[src_vertex] = src_sample
+        j = sample_of_vertex[src[reached]]
+        ok = j >= 0
+        reached, j = reached[ok], j[ok]
+        D = dist[reached]
+        n_, wb = weights_of(c, D, scheme)
+        rows.append(reached)
+        cols.append(j + sl.start)
+        num.append(n_)
+        wbs.append(wb)
+        curve_id.append(np.full(len(reached), ci))
+        zone[c.name] = reached
+    N = len(V)
+    S_total = len(samples_all)
+    if not rows:
+        return sp.csr_matrix((N, S_total), dtype=np.float32), zone
+    rows = np.concatenate(rows)
+    cols = np.concatenate(cols)
+    num = np.concatenate(num)
+    wbs = np.concatenate(wbs)
+    den = np.bincount(rows, weights=wbs, minlength=N)
+    coef = np.divide(num, den[rows], out=np.zeros_like(num), where=den[rows] > 0)
+    keep = coef > 0
+    W = sp.csr_matrix((coef[keep].astype(np.float32), (rows[keep], cols[keep])), shape=(N, S_total),
+                      dtype=np.float32)
+    W.sum_duplicates()
+    return W, zone
+
+
+def jaw_weights(face: Face, *, angle: float = 0.05) -> np.ndarray:
+    """Per skin vertex share of the jaw's motion (module docstring)."""
+    from scipy.sparse.csgraph import dijkstra
+    jaw = face.jaw
+    skin = jaw["skin"]
+    V, F = face.meshes[skin]
+    V = V.astype(float)
+    n = len(V)
+    jp = [p for p in jaw["jaw_points"] if face.fp_vertex.get(p, (None,))[0] == skin]
+    fp_ = [p for p in jaw["fixed_points"] if face.fp_vertex.get(p, (None,))[0] == skin]
+    if "2.1" in face.fp_vertex and face.fp_vertex["2.1"][0] == skin and "2.1" not in jp:
+        jp = ["2.1", *jp]
+    if not jp:
+        return np.zeros(n)
+    # lever arm: vertical motion of a point under a small jaw rotation, relative to 2.1
+    piv = np.asarray(jaw["pivot"])
+    axis = np.asarray(jaw["axis"])
+
+    from .deform import rotation
+    r_chin = np.asarray(face.feature_points["2.1"]) - piv
+    # a typical speech opening: the chin down by 0.7 MNS0 (what the FAP mapping uses for jaw = 1)
+    d_ref = 0.7 * 1024 * face.fapu["MNS"]
+    th = 0.0
+    for _ in range(30):
+        R = rotation(axis, th)
+        f = (R @ r_chin - r_chin)[1] + d_ref
+        dR = np.cross(axis, R @ r_chin)[1]
+        if abs(dR) < 1e-15:
+            break
+        th -= f / dR
+    R_ref = rotation(axis, th)
+
+    def dy(p):
+        r = np.asarray(p) - piv
+        return float(-(R_ref @ r - r)[1])
+    chin = dy(face.feature_points["2.1"])
+    share = float(jaw.get("lower_lip_share", 0.8))
+    target = {}
+    for p in jp:
+        if p in _LOWER_LIP_POINTS and abs(chin) > 0:
+            lever = dy(face.feature_points[p]) / chin
+            target[p] = min(1.0, share / lever) if lever > 0 else 1.0
+        else:
+            target[p] = 1.0
+    for p in fp_:
+        target[p] = 0.0
+    names = list(target)
+    idx = np.array([face.fp_vertex[p][1] for p in names])
+    vals = np.array([target[p] for p in names])
+    graph = edge_graph(V, F)
+    G = dijkstra(graph, directed=False, indices=idx)
+    G = np.where(np.isfinite(G), G, 1e9)
+    inv = 1.0 / np.maximum(G, 1e-9) ** 2
+    w = (inv * vals[:, None]).sum(0) / inv.sum(0)
+    w[idx] = vals
+    radius = jaw.get("radius")
+    if radius is None:
+        radius = 0.6 * (face.feature_points["9.15"][1] - face.feature_points["2.1"][1]) * 2 \
+            if "9.15" in face.feature_points else np.inf
+    dj = G[[i for i, p in enumerate(names) if target[p] > 0]].min(0)
+    fade = np.clip((radius - dj) / (0.5 * radius), 0, 1)
+    w = w * fade * fade * (3 - 2 * fade)
+    return np.clip(w, 0, 1)
+
+
+def bind(face: Face, scheme: str = "extended", cache_dir: str | Path | None = None) -> Binding:
+    """Bind *face* for *scheme* ("extended" or "basic"); cached under *cache_dir* when given."""
+    import scipy.sparse as sp
+    if scheme not in SCHEMES:
+        from fapstream.errors import ConfigError
+        raise ConfigError(f"unknown deformation scheme {scheme!r}; known: {', '.join(SCHEMES)}")
+    cache_file = None
+    if cache_dir is not None:
+        cache_file = Path(cache_dir) / f"rig-{face.content_hash()[:32]}-{scheme}-v{_CACHE_VERSION}.npz"
+        if cache_file.is_file():
+            try:
+                return _load_cache(cache_file, face)
+            except (OSError, KeyError, ValueError) as e:
+                log.warning("ignoring unreadable rig cache %s: %s", cache_file, e)
+    names: list[str] = []
+    for c in face.curves:
+        for p in c.points:
+            if p not in names:
+                names.append(p)
+    for ename, (_, _, follow) in face.extra_points.items():
+        for p in follow:
+            if p not in names:
+                names.append(p)
+    blocks, offsets, S_pos = [], {}, []
+    start = 0
+    col = {p: i for i, p in enumerate(names)}
+    for c in face.curves:
+        P = np.array([_points_of(face, p) for p in c.points])
+        Bc = spline_basis(P, c.closed, c.samples if len(c.points) > 1 else 1)
+        full = np.zeros((Bc.shape[0], len(names)))
+        for i, p in enumerate(c.points):
+            full[:, col[p]] += Bc[:, i]
+        blocks.append(full)
+        offsets[c.name] = slice(start, start + Bc.shape[0])
+        S_pos.append(Bc @ P)
+        start += Bc.shape[0]
+    B = np.vstack(blocks) if blocks else np.zeros((0, len(names)))
+    samples = np.vstack(S_pos) if S_pos else np.zeros((0, 3))
+    W, zone = {}, {}
+    for mesh in face.meshes:
+        cs = [c for c in face.curves if c.mesh == mesh]
+        if cs:
+            W[mesh], zone[mesh] = _zones(face, mesh, cs, offsets, samples, scheme)
+    jw = jaw_weights(face)
+    b = Binding(point_names=names, B=B, curve_slices=offsets, W=W, zone=zone, jaw_weight=jw,
+                samples=samples)
+    if cache_file is not None:
+        try:
+            _save_cache(cache_file, b)
+        except OSError as e:
+            log.warning("cannot write rig cache %s: %s", cache_file, e)
+    return b
+
+
+def _save_cache(path: Path, b: Binding) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    arrs = {"names": np.array(b.point_names), "B": b.B, "samples": b.samples, "jaw": b.jaw_weight,
+            "slice_names": np.array(list(b.curve_slices)),
+            "slice_bounds": np.array([[s.start, s.stop] for s in b.curve_slices.values()], dtype=np.int64)}
+    for m, W in b.W.items():
+        arrs[f"W/{m}/data"], arrs[f"W/{m}/indices"], arrs[f"W/{m}/indptr"] = W.data, W.indices, W.indptr
+        arrs[f"W/{m}/shape"] = np.array(W.shape)
+        for c, z in b.zone[m].items():
+            arrs[f"Z/{m}/{c}"] = z
+    tmp = path.with_suffix(".tmp.npz")
+    np.savez(tmp, **arrs)
+    tmp.replace(path)
+
+
+def _load_cache(path: Path, face: Face) -> Binding:
+    import scipy.sparse as sp
+    z = np.load(path, allow_pickle=False)
+    W, zone = {}, {}
+    for key in z.files:
+        if key.startswith("W/") and key.endswith("/data"):
+            m = key[2:-5]
+            W[m] = sp.csr_matrix((z[f"W/{m}/data"], z[f"W/{m}/indices"], z[f"W/{m}/indptr"]),
+                                 shape=tuple(z[f"W/{m}/shape"]))
+        elif key.startswith("Z/"):
+            _, m, c = key.split("/", 2)
+            zone.setdefault(m, {})[c] = z[key]
+    slices = {str(k): slice(int(a), int(b)) for k, (a, b) in zip(z["slice_names"], z["slice_bounds"])}
+    return Binding(point_names=[str(s) for s in z["names"]], B=z["B"], curve_slices=slices, W=W,
+                   zone=zone, jaw_weight=z["jaw"], samples=z["samples"])
