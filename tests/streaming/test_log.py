@@ -13,7 +13,9 @@ from fapstream.log import (LogWriter, Record, TruncatedLogWarning, encode_messag
 from fapstream.transport import Publisher, Subscriber
 from fapstream.wire import End, Frame, Hello, UtteranceMsg
 
-from .helpers import ManualClock, tiny_synth
+from fapstream.synth import synthesize
+
+from .helpers import ManualClock
 
 records_st = st.lists(st.builds(Record, st.integers(0, 2**62), st.binary(min_size=1, max_size=40),
                                 st.binary(max_size=300)), max_size=30)
@@ -149,7 +151,6 @@ def test_record_replay_record_is_byte_identical_with_identical_timing(loop, tmp_
 
 def test_record_stops_at_end_and_after_duration(loop, tmp_path):
     pub, sub, clock = loop
-    anim = tiny_synth("ab")
     msgs = [Hello(v=1, stream="s", session=1, fps=25.0, clock="monotonic", lead_ns=0, tongue_names=[],
                   artic_names=[], pts_ns=0, wall_ns=0), End(v=1, stream="s", utt=1, reason="done", pts_ns=5)]
     for m in msgs:
@@ -159,15 +160,14 @@ def test_record_stops_at_end_and_after_duration(loop, tmp_path):
     with LogWriter(tmp_path / "b.faplog") as w:
         assert record(sub, w, duration_ns=30_000_000) == 0
     assert [type(m) for m in read_messages(tmp_path / "a.faplog")] == [Hello, End]
-    assert anim.frames
 
 
 def test_encode_messages_stamps_send_times(tmp_path):
-    anim = tiny_synth("abc")
-    hello = Hello(v=1, stream="default", session=1, fps=25.0, clock="monotonic", lead_ns=50_000_000,
-                  tongue_names=["a", "b", "c", "d", "e", "f"], artic_names=[], pts_ns=0, wall_ns=0)
-    start = 50_000_000
     import msgspec
+
+    anim = synthesize("ahoj")
+    hello = msgspec.structs.replace(anim.hello(), lead_ns=50_000_000)
+    start = 50_000_000
     frames = [msgspec.structs.replace(f, pts_ns=start + f.t_ns) for f in anim.frames]
     with LogWriter(tmp_path / "s.faplog") as w:
         encode_messages([hello, *frames], w)

@@ -11,7 +11,9 @@ from fapstream.transport import Subscriber
 from fapstream.wire import (MAX_CONTROL_REQUEST, MAX_DATA_MESSAGE, Audio, End, Frame, Heartbeat, Hello,
                             Segment, UtteranceMsg)
 
-from .helpers import SEG_NS, ManualClock, tiny_synth, tone
+from fapstream.synth import synthesize
+
+from .helpers import ManualClock, tone
 
 
 class Rig:
@@ -19,7 +21,7 @@ class Rig:
 
     def __init__(self, port: int, fps: float = 25, lead_ns: int = 100_000_000):
         self.clock = ManualClock()
-        self.p = Producer(f"tcp://127.0.0.1:{port}", None, synthesize=tiny_synth, clock=self.clock,
+        self.p = Producer(f"tcp://127.0.0.1:{port}", None, synthesize=synthesize, clock=self.clock,
                           sleep=self.clock.sleep, fps=fps, lead_ns=lead_ns, wall_clock=lambda: 42)
         self.sub = Subscriber(self.p.pub_endpoint, stream="default", clock=self.clock)
         assert self.p.publisher.wait_for_subscriber(5000)
@@ -66,12 +68,12 @@ def test_pacing_is_absolute_and_lead_ahead_despite_late_wakeups(port):
     r = Rig(port, fps=60)
     try:
         t0 = r.clock()
-        ok = r.p.say("ahoj svete")
+        ok = r.p.say("ahoj světe")
         assert ok.utt == 1 and ok.start_pts_ns == t0 + r.p.lead_ns
-        r.run_until(t0 + 2 * 10**9, jitter_ns=7_000_000, rng=np.random.default_rng(5))
+        r.run_until(t0 + 3 * 10**9, jitter_ns=7_000_000, rng=np.random.default_rng(5))
         frames = [(t, m) for t, m in r.log if isinstance(m, Frame)]
         period = r.p.frame_period_ns
-        anim = tiny_synth("ahoj svete", fps=60)
+        anim = synthesize("ahoj světe", fps=60)
         assert len(frames) == len(anim.frames)
         for k, (sent, f) in enumerate(frames):
             assert f.pts_ns == ok.start_pts_ns + anim.frames[k].t_ns        # exact, no drift
@@ -80,7 +82,8 @@ def test_pacing_is_absolute_and_lead_ahead_despite_late_wakeups(port):
             # sent lead_ns ahead, late by at most one wake-up, never early
             assert 0 <= sent - (f.pts_ns - r.p.lead_ns) < 7_000_000 + period
         end = r.messages(End)[0]
-        assert end.reason == "done" and end.pts_ns == ok.start_pts_ns + len(anim.frames) * period
+        assert end.reason == "done"
+        assert end.pts_ns == ok.start_pts_ns + max(anim.utterance.duration_ns, anim.frames[-1].t_ns + period)
     finally:
         r.close()
 
@@ -101,15 +104,17 @@ def test_heartbeat_every_250ms_and_hello_every_second_at_all_times(rig):
 
 def test_queue_seq_continuity_and_status(rig):
     t0 = rig.clock()
-    a = rig.p.say("abc")
-    b = rig.p.say("de")
+    a = rig.p.say("máma")
+    b = rig.p.say("táta")
     st_ = rig.p.status()
     assert (st_.state, st_.utt, st_.queue, st_.dropped) == ("speaking", a.utt, [b.utt], 0)
-    assert b.start_pts_ns == a.start_pts_ns + 3 * SEG_NS      # estimate: after the first
-    rig.run_until(t0 + 2 * 10**9)
+    anim = synthesize("máma", fps=25)
+    dur = max(anim.utterance.duration_ns, anim.frames[-1].t_ns + rig.p.frame_period_ns)
+    assert b.start_pts_ns == a.start_pts_ns + dur              # estimate: right after the first
+    rig.run_until(t0 + 4 * 10**9)
     utts = rig.messages(UtteranceMsg)
     assert [u.utt for u in utts] == [a.utt, b.utt] and utts[1].start_pts_ns == b.start_pts_ns
-    assert utts[0].text == "abc" and [s.phone for s in utts[0].segments] == ["a", "b", "c"]
+    assert utts[0].text == "máma" and tuple(utts[0].segments) == anim.utterance.segments
     frames = rig.messages(Frame)
     assert [f.seq for f in frames] == list(range(len(frames)))      # continuous across utterances
     assert [e.reason for e in rig.messages(End)] == ["done", "done"]
@@ -117,30 +122,34 @@ def test_queue_seq_continuity_and_status(rig):
 
 
 def test_cancel_ramps_to_rest_within_150ms_then_end_cancelled(rig):
+    import msgspec
+
     t0 = rig.clock()
-    ok = rig.p.say("aaaaaaaaaa")
-    rig.run_until(t0 + 300_000_000)
+    ok = rig.p.say("Dobrý den, já jsem mluvící hlava a umím česky.")
+    rig.run_until(t0 + 600_000_000)
+    n_before = len(rig.messages(Frame))
     assert rig.p.cancel().utt == ok.utt
-    rig.run_until(t0 + 2 * 10**9)
+    rig.run_until(t0 + 3 * 10**9)
     frames = rig.messages(Frame)
     end = rig.messages(End)[0]
     assert end.reason == "cancelled" and end.utt == ok.utt
-    # the last frame sent before cancel, then the ramp
-    ramp_start = max(i for i, f in enumerate(frames) if f.phone is not None and f.phone == "a"
-                     and f.fap_values()[2] == 400)
-    ramp = frames[ramp_start + 1:]
-    assert ramp, "no ramp frames"
-    assert ramp[-1].t_ns - frames[ramp_start].t_ns <= CANCEL_RAMP_NS
-    assert not ramp[-1].fap_values().any() and ramp[-1].tongue == [0.0] * 6   # at rest, still driven
-    jaw = [frames[ramp_start].fap_values()[2]] + [f.fap_values()[2] for f in ramp]
-    assert all(x > y for x, y in zip(jaw, jaw[1:]))                # monotone toward rest
-    assert end.pts_ns == ramp[-1].pts_ns + rig.p.frame_period_ns
-    assert len(frames) < 25                                        # the rest was not sent
+    last, ramp = frames[n_before - 1], frames[n_before:]
+    assert ramp and all(f.phone is msgspec.UNSET for f in ramp)      # ramp frames name no phone
+    assert ramp[-1].t_ns - last.t_ns <= CANCEL_RAMP_NS               # <= 150 ms of media time
+    rest = ramp[-1]
+    assert not rest.fap_values().any() and not any(rest.tongue) and not any(rest.artic)
+    assert (rest.driven()[2:] == last.driven()[2:]).all()              # driven, at rest
+    mags = [np.abs(f.fap_values()).sum() for f in [last, *ramp]]
+    assert all(x >= y for x, y in zip(mags, mags[1:])) and mags[0] > 0  # monotone toward rest
+    assert [f.seq for f in frames] == list(range(len(frames)))
+    assert end.pts_ns == rest.pts_ns + rig.p.frame_period_ns
+    full = synthesize("Dobrý den, já jsem mluvící hlava a umím česky.", fps=25)
+    assert len(frames) < len(full.frames) // 2                         # the rest was not sent
 
 
 def test_cancel_before_any_frame_and_cancel_queued(rig):
-    ok1 = rig.p.say("abc")
-    ok2 = rig.p.say("def")
+    ok1 = rig.p.say("ahoj")
+    ok2 = rig.p.say("nazdar")
     assert rig.p.cancel(ok2.utt).utt == ok2.utt          # queued: removed, end sent
     assert rig.p.cancel(999).utt is None
     assert rig.p.cancel().utt == ok1.utt                  # current, nothing shown yet
@@ -152,12 +161,12 @@ def test_cancel_before_any_frame_and_cancel_queued(rig):
 
 def test_interrupt_cancels_current_and_goes_first(rig):
     t0 = rig.clock()
-    a = rig.p.say("aaaaaaaa")
-    b = rig.p.say("bbbb")
-    rig.run_until(t0 + 200_000_000)
-    c = rig.p.say("cc", interrupt=True)
+    a = rig.p.say("Dobrý den, já jsem mluvící hlava.")
+    b = rig.p.say("ahoj")
+    rig.run_until(t0 + 400_000_000)
+    c = rig.p.say("pozor", interrupt=True)
     assert rig.p.status().queue == [c.utt, b.utt]
-    rig.run_until(t0 + 3 * 10**9)
+    rig.run_until(t0 + 5 * 10**9)
     assert [(e.utt, e.reason) for e in rig.messages(End)] == [(a.utt, "cancelled"), (c.utt, "done"),
                                                                (b.utt, "done")]
 
@@ -205,12 +214,12 @@ def test_bad_requests_get_one_line_errors(rig, data, field):
 
 def test_a_failing_synthesis_is_an_error_reply(rig):
     reply = msgpack.unpackb(rig.p.handle(_req(op="say", text="   ", lang="cs")))
-    assert reply == {"ok": False, "error": "text must not be empty"}
+    assert reply == {"ok": False, "error": "no words in '   '"}
 
 
 @pytest.fixture(scope="module")
 def lone_producer():
-    p = Producer("tcp://127.0.0.1:0", None, synthesize=tiny_synth, clock=ManualClock())
+    p = Producer("tcp://127.0.0.1:0", None, synthesize=synthesize, clock=ManualClock())
     yield p
     p.close()
 
@@ -231,7 +240,7 @@ def test_control_socket_round_trip_and_oversize(port):
     from fapstream.client import Client, ServiceError
 
     clock = ManualClock()
-    p = Producer(f"tcp://127.0.0.1:{port}", "tcp://127.0.0.1:0", synthesize=tiny_synth, clock=clock,
+    p = Producer(f"tcp://127.0.0.1:{port}", "tcp://127.0.0.1:0", synthesize=synthesize, clock=clock,
                  sleep=clock.sleep)
     try:
         import threading

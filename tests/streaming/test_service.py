@@ -210,6 +210,7 @@ def test_cli_say_listen_record_replay_export(server, tmp_path):
     r = cli("replay", str(tmp_path / "a.faplog"), "--pub", f"tcp://127.0.0.1:{port}", "--speed", "max",
             "--wait", "20")
     assert r.returncode == 0, r.stderr
+    replay_err = r.stderr
     assert rec2.wait(30) == 0
     rec.stderr.close()
     rec2.stderr.close()
@@ -217,7 +218,10 @@ def test_cli_say_listen_record_replay_export(server, tmp_path):
     _, b = read_log(tmp_path / "b.faplog")
     a = [(x.topic, x.payload) for x in a]
     b = [(x.topic, x.payload) for x in b]
-    assert b and a[-len(b):] == b       # the second recorder may have joined a few messages late
+    # the second recorder may have joined a few messages late; from there on, the same bytes
+    assert b and b[0] in a, (len(a), len(b), replay_err)
+    i = a.index(b[0])
+    assert a[i:] == b, (len(a), len(b), i, [k for k, x in enumerate(a) if x not in b], replay_err)
 
     r = cli("export", str(tmp_path / "a.faplog"), "-o", str(tmp_path / "a.fap"))
     assert r.returncode == 0, r.stderr
