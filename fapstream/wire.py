@@ -85,16 +85,26 @@ EXPRESSION_MAX = 6   # expression selects 0..6 (0 = neutral)
 BLEND_MAX = 63       # viseme_blend and expression intensities are 6-bit
 
 
-def _finite(name: str, values: Iterable[float]) -> None:
+def _finite(name: str, values: list[float]) -> None:
+    # Fast path: NaN and ±inf propagate through a sum, so a finite sum means
+    # every value is finite (an overflowing sum falls through to the loop).
+    if math.isfinite(sum(values)):
+        return
     for i, x in enumerate(values):
         if not math.isfinite(x):
             raise ValueError(f"$.{name}[{i}]: {x} is not finite")
 
 
+_FLOAT = {float}
+_ZERO8 = bytes(8)
+
+
 def _floats(obj: Any, name: str) -> None:
     """Make a float-list field hold floats (so it is encoded as float64), then check it."""
     values = getattr(obj, name)
-    if not all(type(x) is float for x in values):
+    if not values:
+        return
+    if not set(map(type, values)) <= _FLOAT:  # decoded lists always pass; built ones may hold ints
         values = [float(x) for x in values]
         msgspec.structs.force_setattr(obj, name, values)
     _finite(name, values)
@@ -160,7 +170,17 @@ class Frame(msgspec.Struct, tag="frame", **_TAGGED):
     phone: Phone | msgspec.UnsetType = msgspec.UNSET
 
     def __post_init__(self) -> None:
-        if self.fap[:8] != b"\0" * 8:
+        # Runs on every decode: one cheap combined test, details only on failure.
+        vis, expr = self.viseme, self.expression
+        if (self.fap[:8] != _ZERO8 or self.mask[8] & 0xF0 or vis[0] > VISEME_MAX
+                or vis[1] > VISEME_MAX or expr[0] > EXPRESSION_MAX or expr[2] > EXPRESSION_MAX):
+            self._refuse()
+        _floats(self, "tongue")
+        if self.artic is not msgspec.UNSET:
+            _floats(self, "artic")
+
+    def _refuse(self) -> None:
+        if self.fap[:8] != _ZERO8:
             raise ValueError("$.fap: slots 0-1 (FAP 1-2) must be 0; FAP 1/2 travel in "
                              "viseme/expression")
         if self.mask[8] & 0xF0:
@@ -172,9 +192,6 @@ class Frame(msgspec.Struct, tag="frame", **_TAGGED):
             if self.expression[i] > EXPRESSION_MAX:
                 raise ValueError(f"$.expression[{i}]: select {self.expression[i]} is outside "
                                  f"0..{EXPRESSION_MAX}")
-        _floats(self, "tongue")
-        if self.artic is not msgspec.UNSET:
-            _floats(self, "artic")
 
     # -- convenience views (numpy) --
     def fap_values(self) -> np.ndarray:
