@@ -14,7 +14,10 @@ Encoding: msgpack maps, ``type`` (or ``op``) first, ``v`` second, then the
 fields in declaration order; shortest integers; floats as float64; unset
 optional fields absent. Decoding accepts any key order, float32 or float64 and
 ignores unknown keys; anything else invalid raises ``DecodeError`` naming the
-field (``$.fap``, ``$.tongue[3]`` ...).
+field (``$.fap``, ``$.tongue[3]`` ...). ``utt``/``seq``/``session`` are uint64;
+every ``*_ns`` time is int64 nanoseconds (non-negative except ``wall_ns``).
+Replies are untagged, so ``decode_reply(op, data)`` picks the type from the
+request's ``op``.
 
 >>> enc = Encoder()
 >>> f = make_frame(stream="s", utt=1, seq=0, t_ns=0, pts_ns=5, wall_ns=6, fap={3: 120})
@@ -67,7 +70,7 @@ U64 = Annotated[int, msgspec.Meta(ge=0)]  # utt, seq, session, counters; msgpack
 # monotonic clock in ns overflows it only after 292 years of uptime.
 Nanos = Annotated[int, msgspec.Meta(ge=0, le=2**63 - 1)]
 WallNs = Annotated[int, msgspec.Meta(ge=-(2**63), le=2**63 - 1)]  # wall clock: may precede 1970
-StreamName = Annotated[str, msgspec.Meta(pattern=r"^[A-Za-z0-9_.-]{1,64}\Z")]
+StreamName = Annotated[str, msgspec.Meta(pattern=rf"^{STREAM_RE.pattern}\Z")]
 Version = Literal[1]
 FapBin = Annotated[bytes, msgspec.Meta(min_length=FAP_BYTES, max_length=FAP_BYTES)]
 MaskBin = Annotated[bytes, msgspec.Meta(min_length=MASK_BYTES, max_length=MASK_BYTES)]
