@@ -5,8 +5,8 @@ into per-frame bounds and projects the trajectory onto them:
 
 * **neutral** (highest priority): the first and the last frame (the last one
   lies at or after the utterance end), and every frame of a ``$`` segment except
-  its outer 150 ms (at least a hold around its centre), are exactly 0 in every
-  parameter;
+  its outer 150 ms (at least a hold around its centre; a leading ``$`` from the
+  start, a trailing one to the end), are exactly 0 in every parameter;
 * **closure**: p, b, m have ``lip_open ≤ 0`` over a hold of
   ``max(20 ms, one frame period)`` centred in the segment — a closed window that
   long always holds a frame, so every p/b/m segment has a closed frame;
@@ -110,7 +110,13 @@ def rule_bounds(utt: Utterance, t_ns: np.ndarray, fps: float, names: Sequence[st
         if r is None:
             continue
         if r == "neutral":
-            sl = _frames_in(t_ns, *neutral_window(seg.start_ns, seg.dur_ns, fps))
+            lo_ns, hi_ns = neutral_window(seg.start_ns, seg.dur_ns, fps)
+            # a leading "$" is neutral from the start, a trailing one to the end
+            if i == 0:
+                lo_ns = -np.inf
+            if i == len(utt.segments) - 1:
+                hi_ns = np.inf
+            sl = _frames_in(t_ns, lo_ns, hi_ns)
             neu_lo[sl] = 0.0
             neu_hi[sl] = 0.0
             continue
