@@ -783,8 +783,8 @@ def _curves():
         return {"name": name, "mesh": mesh, "points": pts, "closed": closed, "samples": samples,
                 "radius": radius, "weight": weight, "c1": c1, "c2": c2}
     return [
-        c("outer_lip", "skin", ["8.4", "8.6", "8.1", "8.5", "8.3", "8.7", "8.2", "8.8"], True, 96, 0.016),
-        c("inner_lip", "skin", ["2.5", "2.7", "2.2", "2.6", "2.4", "2.8", "2.3", "2.9"], True, 112, 0.012),
+        c("outer_lip", "skin", ["8.4", "8.6", "8.1", "8.5", "8.3", "8.7", "8.2", "8.8"], True, 96, 0.022),
+        c("inner_lip", "skin", ["2.5", "2.7", "2.2", "2.6", "2.4", "2.8", "2.3", "2.9"], True, 112, 0.017),
         c("chin", "skin", ["2.13", "2.1", "2.14"], False, 48, 0.020),
         c("chin_boss", "skin", ["2.10"], False, 1, 0.018),
         c("cheek_l", "skin", ["5.1"], False, 1, 0.024),

@@ -1,0 +1,422 @@
+"""``RigRenderer``: the spline-rig face rendered offscreen with pyrender, as a Consumer.
+
+Frames (live from a ``Subscriber``, from a log or ``.fap`` file, or from
+``synthesize``) drive ``Rig.deform``; each frame is rendered with pyrender's
+``OffscreenRenderer`` and written to a PNG sequence or an MP4 (imageio-ffmpeg),
+muxed at ``close()`` with the audio received as ``Audio`` events. Video
+frames are placed by ``pts_ns`` at the stream's fps, so gaps repeat the last
+image and audio stays in sync.
+
+Headless GL: this module sets ``PYOPENGL_PLATFORM=egl`` before importing
+pyrender unless the user set it (OSMesa works as a fallback with PyOpenGL >=
+3.1.4, but leaks ~3 MiB per draw call per frame on Mesa 22.3). pyrender 0.1.45
+uses ``np.infty``, removed in numpy 2: the alias is restored here, for
+pyrender only. pyrender hard-codes 4x MSAA on its offscreen framebuffer; it
+halves the frame rate on llvmpipe, so ``msaa`` is a quality option (default 0).
+
+Views: ``front``, ``three-quarter``, ``profile``, ``mouth``; the camera is
+framed from the face's feature points, so any face fits.
+"""
+from __future__ import annotations
+
+import logging
+import os
+import shutil
+import tempfile
+import wave
+from pathlib import Path
+from typing import Any, Iterable
+
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+import numpy as np  # noqa: E402
+
+if not hasattr(np, "infty"):
+    np.infty = np.inf  # pyrender 0.1.45 mesh.py uses the alias removed in numpy 2.0
+
+from fapstream.consumer import Lost, require  # noqa: E402
+from fapstream.fap import N_FAPS  # noqa: E402
+from fapstream.wire import Audio, Frame, Hello  # noqa: E402
+
+from .deform import Rig  # noqa: E402
+from .face import Face  # noqa: E402
+
+pyrender = require("pyrender", "render")
+from OpenGL import GL as _GL  # noqa: E402
+
+__all__ = ["RigRenderer", "FaceScene", "VIEWS", "parse_size"]
+
+log = logging.getLogger(__name__)
+
+# view name -> (azimuth deg (+ = towards the face's left), elevation deg, zoom, target)
+# target "face" = between the eyes and the chin, "mouth" = the inner lip centre.
+VIEWS: dict[str, tuple[float, float, float, str]] = {
+    "front": (0.0, 4.0, 1.0, "face"),
+    "three-quarter": (35.0, 6.0, 1.0, "face"),
+    "profile": (90.0, 2.0, 1.0, "face"),
+    "mouth": (12.0, 2.0, 3.2, "mouth"),
+}
+_YFOV = np.radians(22.0)
+_BG = (0.30, 0.34, 0.40, 1.0)
+
+# pyrender calls glRenderbufferStorageMultisample(..., 4, ...) on its offscreen
+# framebuffer; renderer.py star-imports OpenGL.GL, so this module global can be
+# wrapped to choose the sample count (read when the framebuffer is created).
+_MSAA_SAMPLES = [0]
+
+
+def _storage_multisample(target, samples, fmt, width, height):
+    return _GL.glRenderbufferStorageMultisample(target, _MSAA_SAMPLES[0], fmt, width, height)
+
+
+pyrender.renderer.glRenderbufferStorageMultisample = _storage_multisample
+
+
+def parse_size(text: str) -> tuple[int, int]:
+    """'640x480' -> (640, 480); both even (H.264 with yuv420p needs even sizes)."""
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ValueError(f"size {text!r} is not WIDTHxHEIGHT, e.g. 640x480") from None
+    if w < 16 or h < 16 or w > 8192 or h > 8192 or w % 2 or h % 2:
+        raise ValueError(f"size {text!r}: width and height must be even numbers in 16..8192")
+    return w, h
+
+
+def _look_at(eye: np.ndarray, target: np.ndarray, up=(0.0, 1.0, 0.0)) -> np.ndarray:
+    fwd = target - eye
+    fwd /= np.linalg.norm(fwd)
+    right = np.cross(fwd, up)
+    right /= np.linalg.norm(right)
+    upv = np.cross(right, fwd)
+    M = np.eye(4)
+    M[:3, 0], M[:3, 1], M[:3, 2], M[:3, 3] = right, upv, -fwd, eye
+    return M
+
+
+class FaceScene:
+    """A pyrender scene of one rig; ``render(fap) -> (H, W, 3) uint8``.
+
+    Parameters
+    ----------
+    rig : the bound face.
+    size : (width, height) in pixels.
+    view : a key of ``VIEWS``.
+    msaa : multisample count (0 = off, 4 = pyrender's default quality).
+    lit : lit PBR shading (False = flat, unlit vertex colours).
+    """
+
+    def __init__(self, rig: Rig, size=(640, 480), view: str = "front", msaa: int = 0,
+                 lit: bool = True) -> None:
+        if view not in VIEWS:
+            raise ValueError(f"unknown view {view!r}; known: {', '.join(VIEWS)}")
+        if msaa not in (0, 2, 4, 8):
+            raise ValueError(f"msaa must be 0, 2, 4 or 8, got {msaa}")
+        self.rig = rig
+        self.face: Face = rig.face
+        self.width, self.height = int(size[0]), int(size[1])
+        self.view = view
+        self.lit = lit
+        self.scene = pyrender.Scene(ambient_light=np.array([0.30, 0.30, 0.30]), bg_color=np.array(_BG))
+        self._materials = {}
+        for name in self.face.meshes:
+            mat = self.face.materials.get(self.face.mesh_material.get(name, ""), None)
+            color = (0.9, 0.75, 0.65, 1.0) if mat is None else mat.color
+            double = (mat.double_sided if mat is not None else False) or getattr(self.face, "double_sided", False)
+            self._materials[name] = pyrender.MetallicRoughnessMaterial(
+                baseColorFactor=[float(c) for c in color], metallicFactor=float(mat.metallic if mat else 0.0),
+                roughnessFactor=float(mat.roughness if mat else 0.6), doubleSided=bool(double))
+        self._colors = {k: np.asarray(c, np.float32) for k, c in self.face.colors.items()
+                        if (self.face.materials.get(self.face.mesh_material.get(k, ""), None) is None
+                            or self.face.materials[self.face.mesh_material[k]].vertex_colors)}
+        self._nodes: dict[str, Any] = {}
+        self._last: dict[str, np.ndarray] = {}
+        self.camera_pose, self.camera = self._camera()
+        self.scene.add(self.camera, pose=self.camera_pose)
+        key = self.camera_pose.copy()
+        key[:3, :3] = key[:3, :3] @ _rot_y(np.radians(-25)) @ _rot_x(np.radians(-20))
+        self.scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=2.6), pose=key)
+        fill = self.camera_pose.copy()
+        fill[:3, :3] = fill[:3, :3] @ _rot_y(np.radians(40)) @ _rot_x(np.radians(10))
+        self.scene.add(pyrender.DirectionalLight(color=np.array([0.9, 0.95, 1.0]), intensity=1.1), pose=fill)
+        _MSAA_SAMPLES[0] = msaa
+        self.renderer = pyrender.OffscreenRenderer(self.width, self.height)
+        self.msaa = msaa
+        self.frames_rendered = 0
+
+    def _camera(self):
+        f = self.face
+        fp = f.feature_points
+        az, el, zoom, target = VIEWS[self.view]
+        eyes = [fp[k] for k in ("3.5", "3.6") if k in fp]
+        eye_y = np.mean([e[1] for e in eyes]) if eyes else fp.get("9.15", fp["2.1"])[1] + 0.4 * (
+            fp.get("9.15", fp["2.1"])[1] - fp["2.1"][1])
+        chin = np.asarray(fp["2.1"], float)
+        face_h = max(eye_y - chin[1], 1e-6)
+        if target == "mouth" and "2.2" in fp and "2.3" in fp:
+            t = 0.5 * (np.asarray(fp["2.2"]) + np.asarray(fp["2.3"]))
+            span = 2.6 * face_h / zoom
+        else:
+            t = np.array([0.0, 0.5 * (eye_y + chin[1]) + 0.18 * face_h, chin[2] * 0.4])
+            span = 2.9 * face_h / zoom
+        dist = 0.5 * span / np.tan(0.5 * _YFOV)
+        a, e = np.radians(az), np.radians(el)
+        eye = t + dist * np.array([np.sin(a) * np.cos(e), np.sin(e), np.cos(a) * np.cos(e)])
+        cam = pyrender.PerspectiveCamera(yfov=_YFOV, aspectRatio=self.width / self.height,
+                                         znear=max(dist * 0.05, 1e-4), zfar=dist * 10)
+        return _look_at(eye, t), cam
+
+    def project(self, points: np.ndarray) -> np.ndarray:
+        """Pixel coordinates (n, 2) (x right, y down) of 3-D points (n, 3) in this view."""
+        P = self.camera.get_projection_matrix(self.width, self.height)
+        Vm = np.linalg.inv(self.camera_pose)
+        X = np.c_[np.asarray(points, float), np.ones(len(points))] @ (P @ Vm).T
+        ndc = X[:, :3] / X[:, 3:4]
+        return np.c_[(ndc[:, 0] + 1) * 0.5 * self.width, (1 - ndc[:, 1]) * 0.5 * self.height]
+
+    def update(self, posed: dict[str, np.ndarray]) -> None:
+        for name, V in posed.items():
+            last = self._last.get(name)
+            if last is not None and last.shape == V.shape and np.array_equal(last, V):
+                continue
+            V = np.ascontiguousarray(V, np.float32)
+            prim = pyrender.Primitive(positions=V, normals=self.rig.normals(name, V),
+                                      indices=self.face.meshes[name][1],
+                                      color_0=self._colors.get(name), material=self._materials[name])
+            node = self._nodes.pop(name, None)
+            if node is not None:
+                self.scene.remove_node(node)
+            self._nodes[name] = self.scene.add(pyrender.Mesh([prim]))
+            self._last[name] = V
+
+    def render(self, fap_values: np.ndarray | None = None) -> np.ndarray:
+        """Render one frame for (68,) FAP values (None = neutral); (H, W, 3) uint8."""
+        fap = np.zeros(N_FAPS) if fap_values is None else fap_values
+        self.update(self.rig.deform(fap))
+        flags = pyrender.RenderFlags.NONE if self.lit else pyrender.RenderFlags.FLAT
+        color, _ = self.renderer.render(self.scene, flags=flags)
+        self.frames_rendered += 1
+        return color
+
+    def close(self) -> None:
+        if self.renderer is not None:
+            self.renderer.delete()
+            self.renderer = None
+
+
+def _rot_x(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]])
+
+
+def _rot_y(a):
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
+
+
+_VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov", ".m4v", ".webm", ".avi")
+
+
+class RigRenderer:
+    """Consumer that renders the spline-rig face to a video or a PNG sequence.
+
+    Parameters
+    ----------
+    output : ``*.mp4`` (or another video suffix) or a folder for ``frame_00000.png`` files.
+    face : a ``Face``, a face folder, or None for the default face.
+    size : (width, height) or "WxH"; even numbers.
+    view : "front", "three-quarter", "profile" or "mouth".
+    msaa : 0 (fast, default) or 4 (pyrender's antialiasing).
+    scheme : "extended" or "basic" deformation.
+    cache_dir : rig binding cache (None = none).
+    fps : video frame rate; None = the stream's ``hello.fps``.
+    lit : lit shading (False = flat).
+
+    ``frames_written``, ``frames_dropped`` (late or duplicate pts) and
+    ``frames_repeated`` (gaps filled) count what happened.
+    """
+
+    def __init__(self, output: str | Path, face: Face | str | Path | None = None, size=(640, 480),
+                 view: str = "front", msaa: int = 0, scheme: str = "extended",
+                 cache_dir: str | Path | None = None, fps: float | None = None, lit: bool = True,
+                 rig: Rig | None = None) -> None:
+        if isinstance(size, str):
+            size = parse_size(size)
+        self.output = Path(output)
+        self.is_video = self.output.suffix.lower() in _VIDEO_SUFFIXES
+        self.rig = rig if rig is not None else Rig(face, scheme=scheme, cache_dir=cache_dir)
+        self.scene = FaceScene(self.rig, size=size, view=view, msaa=msaa, lit=lit)
+        self.fps = fps
+        self._hello: Hello | None = None
+        self._tongue_gain: np.ndarray | None = None
+        self._pts0: int | None = None
+        self._next = 0
+        self._last_img: np.ndarray | None = None
+        self._writer = None
+        self._tmp_video: Path | None = None
+        self._audio: list[Audio] = []
+        self._fap = np.zeros(N_FAPS)
+        self.frames_written = 0
+        self.frames_dropped = 0
+        self.frames_repeated = 0
+        self.audio_chunks_skipped = 0
+        self.closed = False
+
+    # -------------------------------------------------------------- consumer protocol
+    def open(self, hello: Hello) -> None:
+        self._hello = hello
+        if self.fps is None:
+            self.fps = float(hello.fps)
+        self._tongue_gain = _tongue_gains(hello.tongue_names)
+        if not self.is_video:
+            self.output.mkdir(parents=True, exist_ok=True)
+
+    def apply(self, frame: Frame) -> None:
+        if self.fps is None:
+            raise RuntimeError("RigRenderer.apply before open(hello)")
+        fap = frame.fap_values().astype(float) * frame.driven()
+        if self._tongue_gain is not None and frame.tongue and not frame.driven()[42:47].any():
+            t = np.asarray(frame.tongue, float)
+            if t.shape[0] == self._tongue_gain.shape[0]:
+                fap = fap + t @ self._tongue_gain
+        self._fap = fap
+        if self._pts0 is None:
+            self._pts0 = frame.pts_ns
+        idx = int(round((frame.pts_ns - self._pts0) * self.fps / 1e9))
+        if idx < self._next:
+            self.frames_dropped += 1
+            return
+        img = self.scene.render(fap)
+        if self.is_video:
+            while self._next < idx and self._last_img is not None:
+                self._write(self._last_img)
+                self.frames_repeated += 1
+            self._next = idx
+            self._write(img)
+        else:
+            import imageio.v3 as iio
+            iio.imwrite(self.output / f"frame_{idx:05d}.png", img)
+            self.frames_written += 1
+            self._next = idx + 1
+        self._last_img = img
+
+    def on_event(self, event: Any) -> None:
+        if isinstance(event, Audio):
+            self._audio.append(event)
+        elif isinstance(event, Lost):
+            self._fap = np.zeros(N_FAPS)  # the producer is gone: relax the face
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        try:
+            if self.is_video:
+                self._finish_video()
+        finally:
+            self.scene.close()
+
+    def __enter__(self) -> "RigRenderer":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        return (f"RigRenderer({str(self.output)!r}, view={self.scene.view!r}, "
+                f"size={self.scene.width}x{self.scene.height}, written={self.frames_written})")
+
+    # -------------------------------------------------------------- output
+    def _write(self, img: np.ndarray) -> None:
+        if self._writer is None:
+            import imageio_ffmpeg
+            self.output.parent.mkdir(parents=True, exist_ok=True)
+            fd, name = tempfile.mkstemp(suffix=self.output.suffix, prefix=".video-", dir=self.output.parent)
+            os.close(fd)
+            self._tmp_video = Path(name)
+            self._writer = imageio_ffmpeg.write_frames(
+                str(self._tmp_video), (self.scene.width, self.scene.height), fps=self.fps,
+                codec="libx264", pix_fmt_out="yuv420p", macro_block_size=2, quality=7,
+                ffmpeg_log_level="error", output_params=["-preset", "veryfast"])
+            self._writer.send(None)
+        self._writer.send(np.ascontiguousarray(img))
+        self.frames_written += 1
+        self._next += 1
+
+    def _finish_video(self) -> None:
+        if self._writer is None:
+            return
+        self._writer.close()
+        self._writer = None
+        tmp = self._tmp_video
+        wav = self._write_wav()
+        try:
+            if wav is None:
+                shutil.move(str(tmp), self.output)
+            else:
+                _mux(tmp, wav, self.output)
+        finally:
+            for p in (tmp, wav):
+                if p is not None and p.exists():
+                    p.unlink()
+
+    def _write_wav(self) -> Path | None:
+        if not self._audio:
+            return None
+        first = self._audio[0]
+        rate, ch = first.rate, first.channels
+        t0 = self._pts0 if self._pts0 is not None else first.pts_ns
+        pieces = []
+        end = 0
+        for a in self._audio:
+            if a.rate != rate or a.channels != ch:
+                self.audio_chunks_skipped += 1
+                continue
+            pcm = np.frombuffer(a.pcm, "<i2").reshape(-1, ch)
+            off = int(round((a.pts_ns - t0) * rate / 1e9))
+            if off < 0:
+                pcm = pcm[-off:]
+                off = 0
+            pieces.append((off, pcm))
+            end = max(end, off + len(pcm))
+        if not pieces:
+            return None
+        buf = np.zeros((end, ch), "<i2")
+        for off, pcm in pieces:
+            buf[off:off + len(pcm)] = pcm
+        fd, name = tempfile.mkstemp(suffix=".wav", prefix=".audio-", dir=self.output.parent)
+        os.close(fd)
+        with wave.open(name, "wb") as w:
+            w.setnchannels(ch)
+            w.setsampwidth(2)
+            w.setframerate(rate)
+            w.writeframes(buf.tobytes())
+        return Path(name)
+
+
+def _mux(video: Path, wav: Path, out: Path) -> None:
+    import subprocess
+
+    import imageio_ffmpeg
+    cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-loglevel", "error", "-i", str(video), "-i", str(wav),
+           "-map", "0:v:0", "-map", "1:a:0", "-c:v", "copy", "-c:a", "aac", "-b:a", "128k", str(out)]
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        raise OSError(f"ffmpeg could not mux the audio into {out}: {res.stderr.strip().splitlines()[-1:]}")
+
+
+def _tongue_gains(names: Iterable[str]) -> np.ndarray | None:
+    """(len(names), 68) FAP gains of the named tongue block, from the FAP mapping table."""
+    names = list(names)
+    if not names:
+        return None
+    try:
+        from fapstream.coart.mapping import GAINS
+    except ImportError:
+        return None
+    G = np.zeros((len(names), N_FAPS))
+    for i, n in enumerate(names):
+        for param, fap_no, g in GAINS:
+            if param == n and 43 <= fap_no <= 47:
+                G[i, fap_no - 1] += g
+    return G if G.any() else None
