@@ -48,6 +48,17 @@ def test_documented_limits_are_the_code_limits():
     assert f"| {wire.MAX_SEGMENTS} |" in DOC and f"| {wire.MAX_TEXT} characters |" in DOC
 
 
+def test_documented_timings_are_the_service_constants():
+    from fapstream import producer, transport
+
+    assert producer.HEARTBEAT_NS == 250_000_000 and "every 250 ms" in DOC
+    assert transport.LOST_AFTER_NS == 750_000_000 and "lost after 750 ms" in DOC
+    assert producer.HELLO_NS == 1_000_000_000 and "repeated every second" in DOC
+    assert producer.CANCEL_RAMP_NS == 150_000_000 and "within 150 ms" in DOC
+    assert producer.LEAD_NS == 100_000_000 and "(default 100 ms)" in DOC
+    assert f"({transport.DEFAULT_HWM} messages per subscriber pipe" in DOC
+
+
 def test_python_example_runs_against_the_producer(tmp_path, port):
     from conftest import free_port
     from fapstream.producer import Producer
