@@ -27,7 +27,8 @@ Per frame (``render(fap)``) only the triangles that move are re-rasterised
 (vectorised, no Python loop per triangle) and every pixel inside them is
 mapped back to the picture by its triangle's affine map (piecewise-affine
 warp) and sampled bilinearly. Head rotation (FAPs 48-50) is a 2D similarity
-blended into the background at the edge of the head.
+(roll about the neck, yaw and pitch as shifts) applied to the mesh vertices
+with a weight that fades from the head to the picture's edge.
 
 Depth FAPs: 16/17 (lip push) narrow the mouth a little (rounded lips look
 narrower from the front); 14, 27, 28 and 45 are ignored. Eyeball and pupil
@@ -104,23 +105,25 @@ def sample_bilinear(img: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarr
     fy = (ys - y0).astype(np.float32)[:, None]
     flat = img.reshape(-1, img.shape[2])
     i00 = y0 * w + x0
-    a = flat[i00].astype(np.float32)
-    b = flat[i00 + 1].astype(np.float32)
-    c = flat[i00 + w].astype(np.float32)
-    d = flat[i00 + w + 1].astype(np.float32)
+    a = np.take(flat, i00, axis=0).astype(np.float32)
+    b = np.take(flat, i00 + 1, axis=0).astype(np.float32)
+    c = np.take(flat, i00 + w, axis=0).astype(np.float32)
+    d = np.take(flat, i00 + (w + 1), axis=0).astype(np.float32)
     top = a + (b - a) * fx
-    bot = c + (d - c) * fx
-    return (top + (bot - top) * fy + 0.5).astype(np.uint8)
+    top += ((c + (d - c) * fx) - top) * fy
+    top += 0.5
+    return top.astype(np.uint8)
 
 
 def rasterize(tri_xy: np.ndarray, ids: np.ndarray, shape: tuple[int, int],
               out: np.ndarray) -> None:
     """Write ``ids[t]`` into ``out`` (flat, H*W) at every pixel centre inside triangle t.
 
-    Vectorised over triangles: each triangle's bounding box is expanded into
-    candidate pixels with one ``np.repeat``, tested against the three edge
-    functions, and written in order (later triangles win shared edges).
-    Degenerate triangles (area < 1e-9 px²) are skipped.
+    Vectorised scanline conversion: for every (triangle, pixel row) pair the row's
+    span is cut from the triangle's edges, and the spans are expanded into pixel
+    indices with one ``np.repeat``; no Python loop per triangle or pixel. Pixels
+    are written in triangle order (later triangles win shared edges); degenerate
+    triangles (area < 1e-9 px²) are skipped.
     """
     h, w = shape
     p0, p1, p2 = tri_xy[:, 0], tri_xy[:, 1], tri_xy[:, 2]
@@ -128,33 +131,38 @@ def rasterize(tri_xy: np.ndarray, ids: np.ndarray, shape: tuple[int, int],
     keep = np.abs(area) > 1e-9
     if not np.any(keep):
         return
-    tri_xy, ids, area = tri_xy[keep], ids[keep], area[keep]
-    lo = np.floor(tri_xy.min(axis=1)).astype(np.int64)
-    hi = np.ceil(tri_xy.max(axis=1)).astype(np.int64)
-    lo[:, 0] = np.clip(lo[:, 0], 0, w - 1)
-    lo[:, 1] = np.clip(lo[:, 1], 0, h - 1)
-    hi[:, 0] = np.clip(hi[:, 0], 0, w - 1)
-    hi[:, 1] = np.clip(hi[:, 1], 0, h - 1)
-    bw = hi[:, 0] - lo[:, 0] + 1
-    bh = hi[:, 1] - lo[:, 1] + 1
-    n = bw * bh
-    total = int(n.sum())
-    which = np.repeat(np.arange(len(n)), n)
-    local = np.arange(total) - np.repeat(np.cumsum(n) - n, n)
-    bww = bw[which]
-    px = lo[which, 0] + local % bww
-    py = lo[which, 1] + local // bww
-    sign = np.sign(area)[which]
+    tri_xy, ids = tri_xy[keep], ids[keep]
+    ys = tri_xy[:, :, 1]
+    eps = 1e-7
+    y_lo = np.clip(np.ceil(ys.min(axis=1) - eps), 0, h - 1).astype(np.int64)
+    y_hi = np.clip(np.floor(ys.max(axis=1) + eps), 0, h - 1).astype(np.int64)
+    nrows = np.maximum(y_hi - y_lo + 1, 0)
+    which = np.repeat(np.arange(len(ids)), nrows)
+    if which.size == 0:
+        return
+    row = (np.arange(which.size) - np.repeat(np.cumsum(nrows) - nrows, nrows) + y_lo[which]).astype(np.float64)
     t = tri_xy[which]
-    fx = px.astype(np.float64)
-    fy = py.astype(np.float64)
-    tol = -1e-7 * np.abs(area)[which]
-    inside = np.ones(total, dtype=bool)
+    xl = np.full(which.size, np.inf)
+    xr = np.full(which.size, -np.inf)
     for a, b in ((0, 1), (1, 2), (2, 0)):
-        e = ((t[:, b, 0] - t[:, a, 0]) * (fy - t[:, a, 1])
-             - (t[:, b, 1] - t[:, a, 1]) * (fx - t[:, a, 0])) * sign
-        inside &= e >= tol
-    out[py[inside] * w + px[inside]] = ids[which[inside]]
+        xa, ya, xb, yb = t[:, a, 0], t[:, a, 1], t[:, b, 0], t[:, b, 1]
+        lo, hi = np.minimum(ya, yb), np.maximum(ya, yb)
+        spans = (row >= lo - eps) & (row <= hi + eps)
+        dy = yb - ya
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = np.where(np.abs(dy) > 1e-12, xa + (row - ya) * (xb - xa) / dy, np.minimum(xa, xb))
+        x_lo = np.where(np.abs(dy) > 1e-12, x, np.minimum(xa, xb))
+        x_hi = np.where(np.abs(dy) > 1e-12, x, np.maximum(xa, xb))
+        xl = np.where(spans, np.minimum(xl, x_lo), xl)
+        xr = np.where(spans, np.maximum(xr, x_hi), xr)
+    x0 = np.clip(np.ceil(xl - eps), 0, w - 1)
+    x1 = np.clip(np.floor(xr + eps), -1, w - 1)
+    ok = np.isfinite(xl) & (x1 >= x0)
+    x0, x1, row, which = x0[ok].astype(np.int64), x1[ok].astype(np.int64), row[ok].astype(np.int64), which[ok]
+    n = x1 - x0 + 1
+    start = row * w + x0
+    pix = np.repeat(start - (np.cumsum(n) - n), n) + np.arange(int(n.sum()))
+    out[pix] = np.repeat(ids[which], n)
 
 
 def _point_in_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
@@ -334,6 +342,13 @@ class CartoonFace:
             if p[1] > box[1] - 0.5 * step and box[0] - step < p[0] < box[2] + step:
                 continue  # the box boundary takes over below
             anchors.append(p)
+        # the head region (head rotation fades out at 1.35 radii): static points on
+        # that outer ring keep the background out of the warp when the head turns
+        head_c = np.array([eyes_c[0], 0.5 * (brow_top + chin[1])])
+        head_r = np.array([1.35 * es0, 0.5 * (chin[1] - brow_top) + 1.2 * ens0])
+        n_ring = max(24, int(2 * math.pi * 1.35 * max(head_r) / (3 * step)))
+        for a in np.linspace(0, 2 * math.pi, n_ring, endpoint=False):
+            anchors.append(head_c + 1.36 * head_r * np.array([math.cos(a), math.sin(a)]))
         anchors = [a for a in anchors if -1e-9 <= a[0] <= w - 1 + 1e-9 and -1e-9 <= a[1] <= h - 1 + 1e-9]
         base = np.array(verts)
         mouth_poly = np.concatenate([m["inner_upper"], m["inner_lower"][::-1][1:-1]])
@@ -527,14 +542,19 @@ class CartoonFace:
             cent = V[self.triangles].mean(axis=1)
             _, near = cKDTree(cent).query(np.stack([miss % w, miss // w], -1))
             self._L0[miss] = near
+        self._pix_order = np.argsort(self._L0, kind="stable")
+        self._pix_count = np.bincount(self._L0, minlength=len(self.triangles))
+        self._pix_start = np.concatenate([[0], np.cumsum(self._pix_count)[:-1]])
+        self._lab = self._L0.copy()
+        self._A = np.zeros((len(self.triangles), 3, 2))
+        self._A_identity = np.zeros((len(self.triangles), 3, 2))
+        self._A_identity[:, 0, 0] = self._A_identity[:, 1, 1] = 1.0
         self._px = (np.arange(h * w) % w).astype(np.float64)
         self._py = (np.arange(h * w) // w).astype(np.float64)
         self._picture_open = float(np.max(m["inner_lower"][:, 1] - m["inner_upper"][:, 1])) >= 1.0
         # head region weight for the similarity blend: 1 inside the head, 0 outside
-        head_c = np.array([eyes_c[0], 0.5 * (brow_top + chin[1])])
-        head_r = np.array([1.35 * es0, 0.5 * (chin[1] - brow_top) + 1.2 * ens0])
-        rr = np.sqrt(((self._px - head_c[0]) / head_r[0]) ** 2 + ((self._py - head_c[1]) / head_r[1]) ** 2)
-        self._head_w = (0.5 * (1 + np.cos(np.pi * np.clip((rr - 1.0) / 0.35, 0, 1)))).astype(np.float32)
+        rr = np.sqrt(((V[:, 0] - head_c[0]) / head_r[0]) ** 2 + ((V[:, 1] - head_c[1]) / head_r[1]) ** 2)
+        self._head_vw = 0.5 * (1 + np.cos(np.pi * np.clip((rr - 1.0) / 0.35, 0, 1)))
         self._pivot = np.array([float(chin[0]), float(chin[1]) + 0.8 * mns0])
         self._head_radius = _HEAD_RADIUS_ES * es0
 
@@ -606,6 +626,9 @@ class CartoonFace:
             f[:] = np.asarray(fap, dtype=np.float64)
         h, w = self.shape
         pos = self.vertex_positions(f)
+        head = f[47:50]
+        if np.any(head != 0):
+            pos = self._head(pos, head)
         V = self.vertices
         moved = np.max(np.abs(pos - V), axis=1) > static_eps_px
         tri_moving = moved[self.triangles].any(axis=1) if static_eps_px >= 0 else \
@@ -614,18 +637,19 @@ class CartoonFace:
         self.last_cavity = np.zeros(0, dtype=np.int64)
         if np.any(tri_moving):
             self._warp_region(out, pos, tri_moving, f)
-        head = f[47:50]
-        if np.any(head != 0):
-            out = self._head(out, head)
         return out
 
     def _warp_region(self, out: np.ndarray, pos: np.ndarray, tri_moving: np.ndarray,
                      f: np.ndarray) -> None:
-        h, w = self.shape
-        L0 = self._L0
-        region = np.flatnonzero(tri_moving[L0])
-        lab = L0.copy()
         mt = np.flatnonzero(tri_moving)
+        # the pixels the moving triangles cover in the picture: their union does not
+        # change (its boundary edges join static vertices), so this is the whole region
+        starts, counts = self._pix_start[mt], self._pix_count[mt]
+        total = int(counts.sum())
+        region = self._pix_order[np.repeat(starts - (np.cumsum(counts) - counts), counts)
+                                 + np.arange(total)]
+        lab = self._lab
+        lab[region] = self._L0[region]
         # hole triangles first (self.triangles is ordered hole-first), lips win
         rasterize(pos[self.triangles[mt]], mt.astype(np.int32), self.shape, lab)
         t = lab[region]
@@ -635,22 +659,28 @@ class CartoonFace:
         Qh = np.concatenate([Q, np.ones((len(mt), 3, 1))], axis=2)  # (T, 3, 3) rows [x y 1]
         det = np.linalg.det(Qh)
         ok = np.abs(det) > 1e-12
-        A = np.zeros((len(self.triangles), 3, 2))
-        A[:, 0, 0] = A[:, 1, 1] = 1.0  # identity for the rest
+        A = self._A
+        A[:] = self._A_identity
         if np.any(ok):
             A[mt[ok]] = np.linalg.solve(Qh[ok], S[ok])  # [x y 1] @ A = source
-        px, py = self._px[region], self._py[region]
+        w = self.shape[1]
+        px = (region % w).astype(np.float32)
+        py = (region // w).astype(np.float32)
         is_hole = self.hole[t]
-        sel = ~is_hole
-        ts = t[sel]
-        sx = px[sel] * A[ts, 0, 0] + py[sel] * A[ts, 1, 0] + A[ts, 2, 0]
-        sy = px[sel] * A[ts, 0, 1] + py[sel] * A[ts, 1, 1] + A[ts, 2, 1]
         flat = out.reshape(-1, 3)
-        flat[region[sel]] = sample_bilinear(self.image, sx, sy)
+        if np.any(is_hole):
+            sel = ~is_hole
+            ts, pxs, pys, dst = t[sel], px[sel], py[sel], region[sel]
+        else:
+            ts, pxs, pys, dst = t, px, py, region
+        Af = A[ts].astype(np.float32)
+        sx = pxs * Af[:, 0, 0] + pys * Af[:, 1, 0] + Af[:, 2, 0]
+        sy = pxs * Af[:, 0, 1] + pys * Af[:, 1, 1] + Af[:, 2, 1]
+        flat[dst] = sample_bilinear(self.image, sx, sy)
         if np.any(is_hole):
             hp = region[is_hole]
             self.last_cavity = hp
-            flat[hp] = self._cavity(px[is_hole], py[is_hole], pos, f)
+            flat[hp] = self._cavity(px[is_hole].astype(np.float64), py[is_hole].astype(np.float64), pos, f)
 
     def _cavity(self, x: np.ndarray, y: np.ndarray, pos: np.ndarray, f: np.ndarray) -> np.ndarray:
         """Colours of mouth-hole pixels: the picture's own interior where it has one,
@@ -711,22 +741,18 @@ class CartoonFace:
             out[use_lo] = sample_bilinear(self.image, x0[use_lo], yl0[use_lo] - e[use_lo])
         return out
 
-    def _head(self, img: np.ndarray, head: np.ndarray) -> np.ndarray:
-        """Head pitch/yaw/roll (AU) as a 2D similarity about the neck, blended into the background."""
+    def _head(self, pos: np.ndarray, head: np.ndarray) -> np.ndarray:
+        """Head pitch/yaw/roll (AU) as a 2D similarity about the neck, applied to the
+        mesh vertices with the head weight (1 on the head, 0 at the picture's edge)."""
         pitch, yaw, roll = (float(v) * self.fapu["AU"] for v in head)
-        # roll to the face's right tilts the top toward the viewer's left: counter-clockwise
-        # on screen (y down), i.e. the inverse map rotates clockwise.
-        c, s = math.cos(roll), math.sin(roll)
-        tx = self._head_radius * math.sin(yaw)   # turning to its left moves the face to the viewer's right
-        ty = self._head_radius * math.sin(pitch)  # pitch down moves the face down
-        px, py = self._px - self._pivot[0] - tx, self._py - self._pivot[1] - ty
-        # inverse rotation of (px, py) by -roll on screen
-        qx = c * px - s * py + self._pivot[0]
-        qy = s * px + c * py + self._pivot[1]
-        wgt = self._head_w
-        sx = self._px + wgt * (qx - self._px)
-        sy = self._py + wgt * (qy - self._py)
-        return sample_bilinear(img, sx, sy).reshape(img.shape)
+        # roll to the face's right tilts the top toward the viewer's left:
+        # counter-clockwise on screen, i.e. a negative angle with y down.
+        c, s = math.cos(-roll), math.sin(-roll)
+        shift = np.array([self._head_radius * math.sin(yaw),     # turns to its left: to the viewer's right
+                          self._head_radius * math.sin(pitch)])  # pitch down: the face moves down
+        d = pos - self._pivot
+        rot = np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], axis=1) + self._pivot + shift
+        return pos + self._head_vw[:, None] * (rot - pos)
 
 
 def _signed_area(t: np.ndarray) -> np.ndarray:
