@@ -47,6 +47,7 @@ __all__ = [
     "fap_to_arkit", "arkit_to_fap",
     "mpeg4_to_oculus", "oculus_to_mpeg4", "mpeg4_to_azure", "azure_to_mpeg4",
     "mpeg4_to_vrm", "vrm_to_mpeg4", "viseme_to_vrm", "azure_visemes",
+    "azure_to_fap1", "azure_to_oculus", "azure_to_vrm",
 ]
 
 # Apple's documented order of ARFaceAnchor.BlendShapeLocation (the order ARKit
@@ -438,10 +439,11 @@ def azure_visemes() -> tuple[Mapping[str, Any], ...]:
     if [r.get("id") for r in rows] != list(range(N_AZURE)):
         raise FileFormatError("Azure viseme ids must be 0..21, once each", path=path)
     for r in rows:
-        m = r.get("mpeg4")
-        if not isinstance(m, int) or not 0 <= m <= 14:
-            raise FileFormatError(f"viseme {r['id']}: mpeg4 = {m!r} is not an MPEG-4 viseme 0..14",
-                                  path=path)
+        for key in ("mpeg4", "mpeg4_end"):
+            m = r.get(key, 0 if key == "mpeg4_end" else None)
+            if isinstance(m, bool) or not isinstance(m, int) or not 0 <= m <= 14:
+                raise FileFormatError(f"viseme {r['id']}: {key} = {m!r} is not an MPEG-4 viseme "
+                                      "0..14", path=path)
     return tuple(rows)
 
 
@@ -520,3 +522,24 @@ def vrm_to_mpeg4(weights: Mapping[str, float]) -> tuple[int, int, int]:
         return (s1, s1, 63)
     s2, x2 = ranked[1]
     return (s1, s2, int(round(63 * x1 / (x1 + x2))))
+
+
+def azure_to_fap1(azure_id: int) -> tuple[int, int, int]:
+    """FAP 1 triple ``(select1, select2, blend)`` showing an Azure viseme id.
+
+    A diphthong (ids 9 aw, 10 oy, 11 ay) is the half-way blend of its start and
+    end visemes (``mpeg4``, ``mpeg4_end``); every other id is its viseme alone.
+    """
+    m = azure_to_mpeg4(azure_id)
+    end = azure_visemes()[int(azure_id)].get("mpeg4_end")
+    return (m, m, 63) if end is None else (m, int(end), 32)
+
+
+def azure_to_oculus(azure_id: int) -> str:
+    """Oculus viseme name for an Azure viseme id (through MPEG-4)."""
+    return mpeg4_to_oculus(azure_to_mpeg4(azure_id))
+
+
+def azure_to_vrm(azure_id: int) -> dict[str, float]:
+    """All five VRM weights for an Azure viseme id (through its FAP 1 triple)."""
+    return viseme_to_vrm(azure_to_fap1(azure_id))

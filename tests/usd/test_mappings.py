@@ -228,3 +228,22 @@ def test_viseme_inputs_are_checked():
         M.mpeg4_to_oculus(15)
     with pytest.raises(ValueError, match="'xx' is not a VRM viseme preset"):
         M.vrm_to_mpeg4({"xx": 1.0})
+
+
+def test_azure_diphthongs_blend_start_and_end():
+    assert M.azure_to_fap1(9) == (10, 14, 32)    # aw: aa -> ou
+    assert M.azure_to_fap1(11) == (10, 12, 32)   # ay: aa -> ih
+    assert M.azure_to_fap1(21) == (1, 1, 63)     # p b m: PP alone
+    assert M.azure_to_oculus(18) == "FF" and M.azure_to_oculus(2) == "aa"
+    w = M.azure_to_vrm(9)
+    assert w["aa"] == pytest.approx(32 / 63) and w["ou"] == pytest.approx(31 / 63)
+    assert M.azure_to_vrm(0) == {p: 0.0 for p in M.VRM_PRESETS}
+
+
+def test_azure_rows_agree_with_the_phone_tables():
+    """The table's representative phones have the viseme its mpeg4 column says
+    (fapstream.phones is the front end's own table: two sources, one answer)."""
+    from fapstream import phones
+
+    for r in M.azure_visemes():
+        assert phones.info("en", r["en"]).viseme == r["mpeg4"], r
