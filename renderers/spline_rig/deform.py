@@ -12,8 +12,8 @@ for a (68,) vector of FAP values (index = FAP - 1, in FAP units):
    ``V + W @ dS`` (the extended scheme of DESIGN §8.4 with the falloff w_f, or
    the seed's ``basic`` one);
 3. the jaw (FAP 3 open as a rotation about the jaw pivot solved so FP 2.1
-   moves down by exactly v x MNS, FAP 14 thrust and FAP 15 shift as a
-   translation) carries the lower teeth and tongue rigidly and the skin by
+   moves down by exactly v x MNS, plus the forward slide that keeps 2.1 from
+   moving back; FAP 14 thrust and FAP 15 shift as a translation) carries the lower teeth and tongue rigidly and the skin by
    its jaw weights; eyelid skin is kept outside the eyeballs;
 4. eyeballs rotate about their centres (FAPs 23-26: yaw + = left, pitch + =
    down, AU = 1e-5 rad) and move forward (27/28, ES);
@@ -171,7 +171,11 @@ class Rig:
             if abs(dR) < 1e-15:
                 break
             th -= f / dR
-        return rotation(self._jaw_axis, th), t
+        R = rotation(self._jaw_axis, th)
+        # the condyles slide forward as the jaw opens: FP 2.1 moves straight down (MPEG-4
+        # FAP 3 is a vertical displacement), not down-and-back as a pure hinge would move it
+        t = t + np.array([0.0, 0.0, -(R @ r - r)[2]])
+        return R, t
 
     def head_rotation(self, fap_values: np.ndarray) -> np.ndarray:
         fap = np.asarray(fap_values, float)
