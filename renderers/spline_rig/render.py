@@ -157,8 +157,8 @@ class FaceScene:
             t = 0.5 * (np.asarray(fp["2.2"]) + np.asarray(fp["2.3"]))
             span = 2.6 * face_h / zoom
         else:
-            t = np.array([0.0, 0.5 * (eye_y + chin[1]) + 0.18 * face_h, chin[2] * 0.4])
-            span = 2.9 * face_h / zoom
+            t = np.array([0.0, 0.5 * (eye_y + chin[1]) + 0.22 * face_h, chin[2] * 0.4])
+            span = 2.45 * face_h / zoom
         dist = 0.5 * span / np.tan(0.5 * _YFOV)
         a, e = np.radians(az), np.radians(el)
         eye = t + dist * np.array([np.sin(a) * np.cos(e), np.sin(e), np.cos(a) * np.cos(e)])

@@ -1,0 +1,107 @@
+"""``fapstream render``: draw the spline-rig face speaking, to an MP4 or PNG frames."""
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+from pathlib import Path
+
+NAME = "render"
+HELP = "render the 3-D face (spline rig, pyrender) speaking TEXT, a .fap/.faplog file or a live stream"
+ORDER = 40
+DESCRIPTION = """\
+Render our MPEG-4 face (or any face folder, docs/faces.md) offscreen with
+pyrender and write an MP4 (H.264, with the utterance's audio muxed in when
+the source has audio, e.g. --engine espeak) or a folder of PNG frames.
+Frames are placed by their presentation time at the stream's fps, so the
+picture stays in sync with the sound. Prints the output path.
+
+The source is exactly one of TEXT, --from FILE (.faplog or MPEG-4 .fap) or
+--listen ENDPOINT (a running 'fapstream serve'; stops at the utterance's end
+or after --duration seconds).
+
+Rendering is software OpenGL (EGL, llvmpipe) unless a GPU is present; lit
+640x480 runs at roughly 30-60 fps here. --msaa 4 smooths edges at about half
+the speed. The rig binding is cached in $XDG_CACHE_HOME/fapstream.
+
+examples:
+  fapstream render "Dobrý den" -o out/hello.mp4
+  fapstream render --lang cs --engine espeak "Dobrý den, já jsem mluvící hlava." -o out/demo.mp4
+  fapstream render --lang en --view three-quarter --size 1280x720 "Hello there" -o hello.mp4
+  fapstream render --from talk.fap --face shared/conformance/faces/candide3 -o candide.mp4
+  fapstream render --listen tcp://127.0.0.1:5570 --duration 10 -o live.mp4
+  fapstream render "Ahoj" --view mouth -o frames/        (PNG sequence)
+
+exit codes: 0 ok, 1 failure (bad face, source or output), 2 usage."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from ..sources import add_source_arguments
+    add_source_arguments(parser)
+    out = parser.add_argument_group("output")
+    out.add_argument("-o", "--output", required=True, metavar="OUT.mp4|DIR/",
+                     help="an .mp4 (or .mkv/.mov/.webm) file, or a folder for PNG frames")
+    out.add_argument("--face", metavar="DIR",
+                     help="a face folder (face.json + meshes) or a CANDIDE-3 folder/.wfm; default: ours")
+    out.add_argument("--size", default="640x480", metavar="WxH", help="frame size (default 640x480)")
+    out.add_argument("--view", default="front", choices=("front", "three-quarter", "profile", "mouth"),
+                     help="camera (default front)")
+    out.add_argument("--msaa", type=int, default=0, choices=(0, 2, 4, 8),
+                     help="multisample antialiasing (default 0 = off, fastest)")
+    out.add_argument("--scheme", default="extended", choices=("extended", "basic"),
+                     help="deformation scheme: extended (default, no jump at zone edges) or the seed's basic")
+    out.add_argument("--flat", action="store_true", help="unlit flat shading (faster)")
+    out.add_argument("--no-cache", action="store_true", help="do not read or write the rig binding cache")
+
+
+def cache_dir() -> Path:
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "fapstream"
+
+
+def load_any_face(path: str | None):
+    """A face folder, a CANDIDE-3 folder or .wfm file, or None for the default face."""
+    from ..renderers.spline_rig import load_face
+    if path is None:
+        return load_face(None)
+    p = Path(path)
+    if p.suffix.lower() == ".wfm" or (p.is_dir() and (p / "candide3.wfm").is_file()
+                                       and not (p / "face.json").exists()):
+        from ..renderers.spline_rig.candide import load_candide
+        return load_candide(p).face()
+    return load_face(p)
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..consumer import feed
+    from ..renderers.spline_rig import Rig
+    from ..renderers.spline_rig.render import RigRenderer, parse_size
+    from ..sources import open_source
+    from ..wire import Frame
+
+    size = parse_size(args.size)
+    messages = open_source(args)
+    face = load_any_face(args.face)
+    rig = Rig(face, scheme=args.scheme, cache_dir=None if args.no_cache else cache_dir())
+    out = Path(args.output)
+    renderer = RigRenderer(out, rig=rig, size=size, view=args.view, msaa=args.msaa, lit=not args.flat)
+    bar = None
+    try:
+        from tqdm import tqdm
+        bar = tqdm(unit="frame", desc="render", disable=not sys.stderr.isatty(), leave=False)
+    except ImportError:
+        pass
+
+    def tick(msg):
+        if bar is not None and isinstance(msg, Frame):
+            bar.update(1)
+    try:
+        n = feed(renderer, messages, on_message=tick)
+    finally:
+        if bar is not None:
+            bar.close()
+        renderer.close()
+    if n == 0:
+        raise ValueError("the source delivered no frames (nothing rendered)")
+    print(out)
+    return 0
