@@ -8,9 +8,9 @@ For segment *s* and parameter *p* (τ = t_ref(s) − t, with the reference point
             = α_sp · exp(−θ→_sp · |τ|^c)   τ < 0   (after it: carry-over)
     z_p(t)  = Σ_s D_sp(t) T_sp / Σ_s D_sp(t)
 
-Windowed: segment *s* only touches the frames where ``θ|τ|^c ≤ 13.8``
-(D ≥ 1e-6 α) or which lie inside the segment itself (so every frame has a
-dominant segment); the work is a set of (segment, frame) pairs whose number
+Windowed: segment *s* only touches the frames where ``θ|τ|^c ≤ 20.7``
+(D ≥ 1e-9 α) or which lie inside it or its two neighbours (so every frame has
+its own segment and both neighbours, whatever the rates); the work is a set of (segment, frame) pairs whose number
 grows linearly with the utterance, summed per frame with ``np.bincount``.
 
 The trainer (``fit_param``) fits one parameter at a time: per phone unit the
@@ -36,7 +36,7 @@ import numpy as np
 __all__ = ["CUTOFF", "SegArrays", "pairs", "forward", "forward_dense", "jacobian",
            "Sentence", "FitResult", "fit_param"]
 
-CUTOFF = 13.8  # θ|τ|^c beyond which a dominance is < 1e-6 α and ignored
+CUTOFF = 20.7  # θ|τ|^c beyond which a dominance is < 1e-9 α and ignored
 _EXP_FLOOR = 700.0  # exp(-700) > 0 in float64: every frame keeps a positive ΣD
 
 
@@ -67,8 +67,12 @@ def pairs(seg: SegArrays, theta_b: np.ndarray, theta_f: np.ndarray, t_s: np.ndar
     """
     wb = (CUTOFF / np.maximum(theta_b, 1e-12)) ** (1.0 / c)
     wf = (CUTOFF / np.maximum(theta_f, 1e-12)) ** (1.0 / c)
-    lo = np.minimum(seg.ref_s - wb, seg.start_s - margin_s)
-    hi = np.maximum(seg.ref_s + wf, seg.end_s + margin_s)
+    # at least the segment and both neighbours: the frames where this segment is
+    # not negligible next to the dominant one, whatever the rates
+    prev_start = np.concatenate([seg.start_s[:1], seg.start_s[:-1]])
+    next_end = np.concatenate([seg.end_s[1:], seg.end_s[-1:]])
+    lo = np.minimum(seg.ref_s - wb, prev_start - margin_s)
+    hi = np.maximum(seg.ref_s + wf, next_end + margin_s)
     k0 = np.searchsorted(t_s, lo, side="left")
     k1 = np.searchsorted(t_s, hi, side="right")
     counts = np.maximum(k1 - k0, 0)
@@ -254,7 +258,7 @@ def fit_param(train: Sequence[Sentence], heldout: Sequence[Sentence], n_units: i
     x = np.concatenate([np.asarray(T0, dtype=np.float64), la0, np.log(theta_b0), np.log(theta_f0)])
 
     # bounds (DESIGN: α, θ > 0; here on the logs): θ in [1, 1e4] /s keeps every
-    # window within one sentence (13.8 s at most), α within 1e±4 of the fixed one.
+    # window within one sentence (20.7 s at most), α within 1e±4 of the fixed one.
     lb = np.concatenate([np.full(U, -5.0), np.full(n_alpha, -9.2), np.full(2 * U, 0.0)])
     ub = np.concatenate([np.full(U, 5.0), np.full(n_alpha, 9.2), np.full(2 * U, 9.2)])
     x = np.clip(x, lb + 1e-9, ub - 1e-9)

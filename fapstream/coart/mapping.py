@@ -56,10 +56,15 @@ GAINS: tuple[tuple[str, int, float], ...] = (
     ("lip_width", 12, 40.0), ("lip_width", 13, 40.0),  # spread lifts the corners slightly
     ("lip_width", 59, 40.0), ("lip_width", 60, 40.0),
     ("protrusion", 16, 300.0), ("protrusion", 17, 300.0),
+    # upper_lip raises the upper lip and, by as much, the lower one: lip_open stays the
+    # total aperture whatever the other parameters do
     *(("upper_lip", f, -150.0 * w) for f, w in ((4, _MID), (8, _SIDE), (9, _SIDE),
                                                  (51, _MID), (55, _SIDE), (56, _SIDE))),
-    ("lower_lip_tuck", 5, 100.0), ("lower_lip_tuck", 52, 150.0),  # lower lip up to the teeth
-    ("lower_lip_tuck", 16, -250.0),                              # ... and back under them
+    *(("upper_lip", f, 150.0 * w) for f, w in ((5, _MID), (10, _SIDE), (11, _SIDE),
+                                                (52, _MID), (57, _SIDE), (58, _SIDE))),
+    # tuck: the lower lip rolls in (outer edge up) and back under the upper teeth
+    ("lower_lip_tuck", 52, 150.0), ("lower_lip_tuck", 57, 120.0), ("lower_lip_tuck", 58, 120.0),
+    ("lower_lip_tuck", 16, -250.0),
     ("tongue_tip_height", 44, 400.0),
     ("tongue_tip_advance", 45, 300.0),
     ("tongue_body_height", 46, 300.0),
