@@ -1,0 +1,43 @@
+"""English front end: CMUdict with stress digits stripped, letter-to-sound fallback."""
+from __future__ import annotations
+
+import pytest
+
+from fapstream.frontend import english, text_to_phones
+from fapstream.phones import inventory
+
+
+def test_dictionary_words_without_stress_digits():
+    assert english.word_phones("speech") == ["S", "P", "IY", "CH"]
+    assert english.word_phones("Animation") == ["AE", "N", "AH", "M", "EY", "SH", "AH", "N"]
+
+
+@pytest.mark.parametrize("word,expected", [
+    ("blorft", "B L AO R F T"),
+    ("zint", "Z IH N T"),
+    ("mape", "M EY P"),
+    ("phrim", "F R IH M"),
+    ("quib", "K W IH B"),
+    ("thrunk", "TH R AH NG K"),
+    ("knalp", "N AE L P"),
+    ("splee", "S P L IY"),
+])
+def test_letter_to_sound_for_unknown_words(word, expected):
+    assert not english.in_dictionary(word)
+    assert " ".join(english.word_phones(word)) == expected
+
+
+def test_sentence_with_numbers_and_abbreviations():
+    phones = text_to_phones("Mr. Smith has 3 cats.", "en")
+    assert phones == "$ M IH S T ER S M IH TH HH AE Z TH R IY K AE T S $".split()
+
+
+def test_lts_output_is_always_in_the_inventory():
+    known = set(inventory("en"))
+    for word in ("xylophonic", "qwertyuiop", "aeiouy", "strengths", "cwm", "zzz"):
+        assert set(english.lts(word)) <= known, word
+
+
+def test_unknown_characters_in_english():
+    with pytest.raises(ValueError, match="'é'"):
+        text_to_phones("café", "en")
