@@ -45,6 +45,7 @@ from typing import Mapping
 
 import numpy as np
 
+from fapstream.coart.mapping import JAW_AT_LOWER_LIP, JAW_OPEN_FAPU
 from fapstream.errors import ConfigError
 from fapstream.fap import FAPS, N_FAPS, compute_fapu
 
@@ -58,12 +59,14 @@ __all__ = ["CartoonFace", "Cavity", "LIP_CONTACT_SHARE", "JAW_LIP_SHARE", "JAW1_
 # contact point sits nearer the upper lip.
 LIP_CONTACT_SHARE = 0.35
 # How far the lower lip follows the jaw (FAP 3 moves 2.1 by value x MNS): the
-# middle of the lower lip moves with the jaw fully; the mouth corners, nearer the
-# hinge and tied to the cheeks, by half.
-JAW_LIP_SHARE = {"middle": 1.0, "corner": 0.5}
-# The FAP 3 (open_jaw) amplitude used as "jaw = 1" until the coarticulation
-# mapping is read from fapstream.coart.mapping: 0.5 MNS0, a wide-open jaw.
-JAW1_FAP3 = 512
+# producer's mapping assumes the middle of the lower lip rides JAW_AT_LOWER_LIP of
+# the chin's travel and cancels that inside the lower-lip FAPs (90 % of it at the
+# lm/rm points), so we use the same shares, or lip_open = 0 would not close the
+# lips here. The corners, tied to the cheeks, follow by half.
+JAW_LIP_SHARE = {"middle": JAW_AT_LOWER_LIP, "side": 0.9 * JAW_AT_LOWER_LIP,
+                 "corner": 0.5 * JAW_AT_LOWER_LIP}
+# "jaw = 1" of the producer, as FAP 3 (open_jaw) units.
+JAW1_FAP3 = int(JAW_OPEN_FAPU)
 # Lip push (FAPs 16/17) seen from the front: 1024 units (one MNS0 forward) pull
 # the corners 0.4 MNS0 toward the middle.
 PROTRUSION_NARROWING = 0.4
@@ -84,8 +87,8 @@ _EPS_PX = 1e-4  # a vertex that moved less than this counts as static
 class Cavity:
     """Colours and proportions of the drawn mouth interior (RGB 0..255, lengths in MNS0)."""
 
-    dark: tuple[int, int, int] = (48, 14, 20)
-    throat: tuple[int, int, int] = (22, 6, 10)
+    dark: tuple[int, int, int] = (96, 34, 42)
+    throat: tuple[int, int, int] = (34, 8, 14)
     teeth: tuple[int, int, int] = (240, 236, 224)
     tongue: tuple[int, int, int] = (196, 82, 92)
     upper_teeth_edge: float = 0.10   # below the contact line
@@ -267,6 +270,18 @@ class CartoonFace:
             # the lash line: a row above the upper lid that closes with it
             lid_h = float(e["lower"][1] - e["upper"][1])
             lids["lash"] = [add(verts[i] + np.array([0.0, -0.3 * lid_h])) for i in lids["upper"]]
+            # the lid crease: a row above that follows the lid by half, so the lid skin
+            # stretches evenly over the closing eye (with the lash row: regular quads)
+            # (kept below the brow's band: eyes close under the brows in some faces)
+            b = annotation.brows[side]
+            b = b[np.argsort(b[:, 0])]
+            thick = 0.12 * float(np.linalg.norm(b[0] - b[-1]))
+            lids["crease"] = []
+            for i in lids["upper"]:
+                x, y = verts[i]
+                floor_y = float(np.interp(x, b[:, 0], b[:, 1])) + thick
+                cy = max(y - 0.9 * lid_h, floor_y + 0.45 * (y - floor_y))
+                lids["crease"].append(add(np.array([x, cy])))
             eye_lids[side] = lids
         # each brow: its three points, the midpoints between them and a band above
         # and below, all moved by the brow FAPs with hat weights (the stroke stays whole)
@@ -371,7 +386,7 @@ class CartoonFace:
         eye_polys = []
         for side in ("right", "left"):
             L = eye_lids[side]
-            ring = [L["corners"][0], *L["upper"], L["corners"][1], *L["lower"][::-1]]
+            ring = [L["corners"][0], *L["crease"], L["corners"][1], *L["lower"][::-1]]
             eye_polys.append(np.array([verts[i] for i in ring]))
         for poly in eye_polys:
             cand = cand[~_point_in_polygon(cand, poly)]
@@ -441,7 +456,7 @@ class CartoonFace:
                     if wk:
                         drive(vi, fp, wk)
                 # jaw carries the lower lip (corners by half)
-                jw = self._jaw_weight(u) if (lower or vi in corners) else 0.0
+                jw = float(self._jaw_weight(u)) if (lower or vi in corners) else 0.0
                 Gd[vi, 1, 2] += jw * fapu["MNS"]          # FAP 3 open_jaw: down
                 Gd[vi, 0, 14] += jw * -fapu["MW"]         # FAP 15 shift_jaw: face's right
                 # lip push (depth) seen from the front: the mouth narrows
@@ -461,6 +476,8 @@ class CartoonFace:
                 Gd[vi, :, lo_fap - 1] += wgt * _dir2d(lo_fap) * fapu["IRISD"]
             for vi, wgt in zip(L["lash"], _LID_WEIGHTS):
                 Gd[vi, :, up_fap - 1] += 0.85 * wgt * _dir2d(up_fap) * fapu["IRISD"]
+            for vi, wgt in zip(L["crease"], _LID_WEIGHTS):  # the lid skin unfolds evenly
+                Gd[vi, :, up_fap - 1] += 0.45 * wgt * _dir2d(up_fap) * fapu["IRISD"]
         brow_fps = {"left": ("4.1", "4.3", "4.5"), "right": ("4.2", "4.4", "4.6")}
         for side, ids in brow_fps.items():
             for vi, wk in brow_pts[side]:
@@ -560,9 +577,11 @@ class CartoonFace:
 
     # ------------------------------------------------------------------ driver
     @staticmethod
-    def _jaw_weight(u: float) -> float:
-        c, mid = JAW_LIP_SHARE["corner"], JAW_LIP_SHARE["middle"]
-        return c + (mid - c) * (1.0 - (2.0 * u - 1.0) ** 2)
+    def _jaw_weight(u):
+        """Share of the chin's travel at relative lip position u (0 right corner .. 1 left)."""
+        j = JAW_LIP_SHARE
+        return np.interp(u, (0.0, 0.25, 0.5, 0.75, 1.0),
+                         (j["corner"], j["side"], j["middle"], j["side"], j["corner"]))
 
     def _gap(self, fap: np.ndarray) -> float:
         """Inner-lip gap at the middle (px) implied by *fap*, relative to closed lips."""
@@ -700,8 +719,7 @@ class CartoonFace:
         nc = self._neutral_inner
         xn = nc[0, 0] + u * (nc[-1, 0] - nc[0, 0])
         yn = np.interp(xn, nc[:, 0], nc[:, 1])
-        jaw_w = JAW_LIP_SHARE["corner"] + (JAW_LIP_SHARE["middle"] - JAW_LIP_SHARE["corner"]) * (1 - (2 * u - 1) ** 2)
-        jaw_dy = f[2] * self.fapu["MNS"] * jaw_w
+        jaw_dy = f[2] * self.fapu["MNS"] * self._jaw_weight(u)
         depth = np.clip(np.minimum(d, e) / (0.25 * mns0), 0.0, 1.0)[:, None]
         col = np.array(cv.dark, np.float32) * (1 - depth) + np.array(cv.throat, np.float32) * depth
         edge = np.clip(np.minimum(u - cv.teeth_span[0], cv.teeth_span[1] - u) / 0.06, 0.0, 1.0)
