@@ -1,0 +1,85 @@
+"""The coarticulation commands end to end (in process)."""
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from fapstream.cli import main
+from fapstream.jsonl import from_json
+from fapstream.artic import ARTIC_PARAMS, TONGUE_PARAMS
+
+
+def test_synth_jsonl(capsys):
+    assert main(["synth", "--fps", "50", "--model", "cm", "Ahoj"]) == 0
+    lines = [json.loads(x) for x in capsys.readouterr().out.splitlines()]
+    assert lines[0]["type"] == "utterance" and lines[0]["text"] == "Ahoj"
+    assert lines[-1]["type"] == "end" and lines[-1]["reason"] == "done"
+    frames = lines[1:-1]
+    assert all(f["type"] == "frame" for f in frames) and len(frames) > 10
+    f = frames[len(frames) // 2]
+    assert list(f["artic"]) == list(ARTIC_PARAMS) and list(f["tongue"]) == list(TONGUE_PARAMS)
+    assert len(f["fap"]) == 68 and f["fap"][:2] == [None, None] and f["fap"][2] is not None
+    assert f["fap"][18] is None  # eyelids: not driven
+    assert [x["seq"] for x in frames] == list(range(len(frames)))
+    assert from_json(f, TONGUE_PARAMS, ARTIC_PARAMS).t_ns == f["t_ns"]
+
+
+def test_synth_bad_rate_is_one_line_error(capsys):
+    assert main(["synth", "--rate", "3", "Ahoj"]) == 1
+    assert "rate must be within [0.5, 2.0]" in capsys.readouterr().err
+
+
+def test_targets_json(capsys):
+    assert main(["targets", "--lang", "en", "--json"]) == 0
+    table = json.loads(capsys.readouterr().out)
+    assert table["UW"]["protrusion"] > 0.5 and table["P"]["lip_open"] < 0
+    assert main(["targets"]) == 0
+    out = capsys.readouterr().out
+    assert out.splitlines()[2].startswith("a ")
+
+
+def test_train_evaluate_visemes_on_the_mocha_sentence(shared, tmp_path, capsys):
+    mocha = str(shared / "data" / "mocha_timit_fsew0_001")
+    for kind in ("cm", "targets"):
+        out = tmp_path / f"{kind}.json"
+        assert main(["train", "--model", kind, "--data", mocha, "-o", str(out)]) == 0
+        model = json.loads(out.read_text())
+        assert model["format"] == "fapstream-model" and model["kind"] == kind and model["lang"] == "en"
+        assert "lip_open" in model["params"] and "lip_width" not in model["params"]
+    capsys.readouterr()
+    assert main(["evaluate", "--data", mocha, "--model", str(tmp_path / "cm.json"),
+                 "--model", str(tmp_path / "targets.json"), "--model", "cm", "--json"]) == 0
+    res = json.loads(capsys.readouterr().out)
+    assert res["sentences"] == 1 and "lip_open" in res["params"]
+    trained = res["models"][str(tmp_path / "cm.json")]["mean"]
+    default = res["models"]["cm"]["mean"]
+    # fitted to this very sentence: far closer than the knowledge set
+    assert trained["rmse_pct"] < default["rmse_pct"] and trained["r"] > 0.7
+    assert main(["evaluate", "--data", mocha]) == 0
+    table = capsys.readouterr().out.splitlines()
+    assert table[0].startswith("parameter") and any(l.startswith("mean") for l in table)
+    png = tmp_path / "d.png"
+    assert main(["visemes", "--model", str(tmp_path / "cm.json"), "-o", str(png), "--json"]) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG"
+    assert json.loads(capsys.readouterr().out)["k"] >= 2
+
+
+def test_visemes_of_the_czech_table_recover_its_groups(capsys):
+    assert main(["visemes", "--model", "targets", "--json"]) == 0
+    groups = json.loads(capsys.readouterr().out)["groups"]
+    as_sets = [set(g) for g in groups]
+    assert {"p", "b", "m"} in as_sets and {"a", "A"} in as_sets
+
+
+@pytest.mark.parametrize("extra", [[], ["--compare"], ["--model", "targets", "--param", "protrusion"]])
+def test_plot(tmp_path, extra):
+    png = tmp_path / "f.png"
+    assert main(["plot", "Okno", "-o", str(png), *extra]) == 0
+    assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+def test_usage_errors_exit_2(capsys):
+    with pytest.raises(SystemExit) as e:
+        main(["train", "--model", "hmm", "--data", ".", "-o", "x"])
+    assert e.value.code == 2
