@@ -223,7 +223,13 @@ class CartoonRenderer:
         elif self.kind == "gif":
             from PIL import Image
 
-            self._gif.append(Image.fromarray(img).quantize(colors=255, method=Image.Quantize.MEDIANCUT))
+            # one palette for the whole GIF (from the first frame: the face barely
+            # changes colours), so frames do not flicker and quantising stays cheap
+            im = Image.fromarray(img)
+            if not self._gif:
+                self._gif.append(im.quantize(colors=255, method=Image.Quantize.MEDIANCUT))
+            else:
+                self._gif.append(im.quantize(palette=self._gif[0], dither=Image.Dither.NONE))
         elif self.kind == "mp4":
             if self._writer is None:
                 self._start_mp4(img.shape)
