@@ -21,8 +21,9 @@ can read without our gain table. The offsets are the rig's own linear term
 
 **Joints for the rigid motions**, exactly as the rig does them: FAP 3
 (open_jaw) is a rotation about the jaw pivot whose angle is solved so FP 2.1
-drops by v × MNS (the rig's Newton solve, vectorised here), 14/15 translate
-the jaw; 23-26 rotate the eyeballs (yaw then pitch, 1e-5 rad per AU) and 27/28
+drops by v × MNS, with the condyle slide that keeps 2.1 moving straight down
+(the rig's ``jaw_transform``, vectorised here and checked against it), 14/15
+translate the jaw; 23-26 rotate the eyeballs (yaw then pitch, 1e-5 rad per AU) and 27/28
 push them forward; 48-50 rotate the head about its pivot (yaw, pitch, roll).
 The lower teeth follow the jaw rigidly, the tongue joint hangs under the jaw,
 and the skin is linear-blend skinned between head and jaw with the rig's own
@@ -144,6 +145,7 @@ class RigFace:
             self.meshes.append(_MeshPlan(m, np.asarray(V, np.float32), np.asarray(F, np.int64),
                                          joints, w, shapes, _mesh_color(face, m)))
         self.joint_world = self._joint_positions()
+        self._jaw_vectorised = self._check_jaw()
 
     @classmethod
     def from_path(cls, path: str | Path | None = None) -> "RigFace":
@@ -177,9 +179,8 @@ class RigFace:
         fapu = self.face.fapu
         ch = [JointChannel(HEAD, 49, "rotate", (0.0, 1.0, 0.0), AU_RAD),   # yaw + = left
               JointChannel(HEAD, 48, "rotate", (1.0, 0.0, 0.0), AU_RAD),   # pitch + = down
-              JointChannel(HEAD, 50, "rotate", (0.0, 0.0, 1.0), AU_RAD),   # roll + = right
-              JointChannel(JAW, 14, "translate", (0.0, 0.0, 1.0), fapu["MNS"]),   # thrust forward
-              JointChannel(JAW, 15, "translate", (-1.0, 0.0, 0.0), fapu["MW"])]  # shift + = right
+              JointChannel(HEAD, 50, "rotate", (0.0, 0.0, 1.0), AU_RAD)]   # roll + = right
+        # the jaw (3 open, 14 thrust, 15 shift) is RigFace.jaw_pose, not linear channels
         for side, j in (("left", EYE_L), ("right", EYE_R)):
             if side not in self.eyes:
                 continue
@@ -200,19 +201,56 @@ class RigFace:
             return np.zeros_like(d)
         a = self.jaw_axis / np.linalg.norm(self.jaw_axis)
         r = self.chin - self.jaw_pivot
-        lever = np.cross(a, r)[1]
-        th = -d / lever if abs(lever) > 1e-12 else np.zeros_like(d)
-        # Rodrigues: R r = r cos + (a x r) sin + a (a.r)(1 - cos); y components only
         ar = np.cross(a, r)
-        for _ in range(6):
+        lever = ar[1]
+        th = -d / lever if abs(lever) > 1e-12 else np.zeros_like(d)
+        for _ in range(6):  # Rodrigues, y component: (R r)_y and its derivative
             c, s = np.cos(th), np.sin(th)
             ry = r[1] * c + ar[1] * s + a[1] * (a @ r) * (1 - c)
-            f = ry - r[1] + d
-            # d/dth of (R r)_y = (a x R r)_y
             dR = -r[1] * s + ar[1] * c + a[1] * (a @ r) * s
             safe = np.abs(dR) >= 1e-15
-            th = np.where(safe, th - f / np.where(safe, dR, 1.0), th)
+            th = np.where(safe, th - (ry - r[1] + d) / np.where(safe, dR, 1.0), th)
         return np.where(d == 0.0, 0.0, th)
+
+    def jaw_pose(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Jaw rotation quaternions (n, 4) x,y,z,w and translations (n, 3) for FAP
+        rows (n, 68): the rig's ``jaw_transform``, vectorised.
+
+        Besides the hinge angle, the rig slides the condyles forward so FP 2.1
+        drops straight down (t_z = -((R r) - r)_z). ``_check_jaw`` compares this
+        with ``Rig.jaw_transform`` once; if the rig's jaw model ever differs,
+        each frame is asked of the rig instead.
+        """
+        v = np.asarray(values, float)
+        fapu = self.face.fapu
+        if not self._jaw_vectorised:
+            qs, ts = [], []
+            for row in v:
+                R, t = self.rig.jaw_transform(row)
+                qs.append(_mat_to_quat(R))
+                ts.append(t)
+            return np.array(qs).reshape(-1, 4), np.array(ts).reshape(-1, 3)
+        a = self.jaw_axis / np.linalg.norm(self.jaw_axis)
+        th = self.jaw_angle(v[:, 2])
+        r = self.chin - self.jaw_pivot
+        c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+        rr = r * c + np.cross(a, r) * s + a * (a @ r) * (1 - c)   # R r, per frame
+        t = np.stack([-v[:, 14] * fapu["MW"], np.zeros(len(v)), v[:, 13] * fapu["MNS"]], axis=1)
+        t[:, 2] -= rr[:, 2] - r[2]
+        return axis_angle_quat(a, th), t
+
+    def _check_jaw(self) -> bool:
+        probe = np.zeros((4, N_FAPS))
+        probe[:, 2] = (1.0, 137.0, 512.0, 900.0)
+        probe[:, 13] = (0.0, 50.0, -20.0, 100.0)
+        probe[:, 14] = (0.0, -40.0, 60.0, 0.0)
+        self._jaw_vectorised = True
+        q, t = self.jaw_pose(probe)
+        for i, row in enumerate(probe):
+            R, t_rig = self.rig.jaw_transform(row)
+            if not (np.allclose(_quat_to_mat(q[i]), R, atol=1e-12) and np.allclose(t[i], t_rig, atol=1e-12)):
+                return False
+        return True
 
     # -------------------------------------------------------------- authoring
     def author(self, stage: Any, out_path: Path) -> tuple[Driver, Any]:
@@ -299,10 +337,35 @@ class RigDriver(Driver):
     def joint_values(self, batch: FrameBatch) -> tuple[np.ndarray, np.ndarray]:
         v = np.where(self.face.disabled, 0.0, batch.values)
         rot, tra = super().joint_values(FrameBatch(v, batch.driven, batch.viseme))
-        th = self.face.jaw_angle(v[:, 2])
-        q = axis_angle_quat(self.face.jaw_axis / np.linalg.norm(self.face.jaw_axis), th)
+        q, t = self.face.jaw_pose(v)
         rot[:, JAW] = quat_mul(rot[:, JAW].astype(np.float64), q).astype(np.float32)
+        tra[:, JAW] = (tra[:, JAW].astype(np.float64) + t).astype(np.float32)
         return rot, tra
+
+
+def _quat_to_mat(q: np.ndarray) -> np.ndarray:
+    x, y, z, w = q
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+def _mat_to_quat(R: np.ndarray) -> np.ndarray:
+    """x,y,z,w of a rotation matrix (column-vector convention), Shepperd's method."""
+    R = np.asarray(R, float)
+    tr = np.trace(R)
+    if tr > 0:
+        s = 2.0 * np.sqrt(tr + 1.0)
+        return np.array([(R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s, (R[1, 0] - R[0, 1]) / s, s / 4])
+    i = int(np.argmax(np.diag(R)))
+    j, k = (i + 1) % 3, (i + 2) % 3
+    s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
+    q = np.zeros(4)
+    q[i] = s / 4
+    q[j] = (R[j, i] + R[i, j]) / s
+    q[k] = (R[k, i] + R[i, k]) / s
+    q[3] = (R[k, j] - R[j, k]) / s
+    return q
 
 
 @lru_cache(maxsize=1)

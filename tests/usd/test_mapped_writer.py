@@ -19,7 +19,7 @@ from pxr import Gf, Sdf, Usd, UsdSkel  # noqa: E402  (conftest importorskips pxr
 
 def same_rotation(q, rot, tol=1e-5) -> bool:  # float32 quaternions
     """A stored GfQuatf equals a GfRotation (as matrices: q and -q are the same rotation)."""
-    got = Gf.Rotation(Gf.Quatd(q.GetReal(), Gf.Vec3d(q.GetImaginary())))
+    got = Gf.Quatd(q.GetReal(), Gf.Vec3d(q.GetImaginary()))  # by formula, not via acos
     return Gf.IsClose(Gf.Matrix4d().SetRotate(got), Gf.Matrix4d().SetRotate(rot), tol)
 
 
