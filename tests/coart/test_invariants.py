@@ -11,7 +11,7 @@ from fapstream.coart import neutral_ramp, targets as tg
 from fapstream.coart.invariants import (FV_MIN_OPEN, MAX_RATE, hold_window, neutral_window)
 from fapstream.phones import inventory
 
-from helpers import utt
+from coart_helpers import utt
 
 LIP_OPEN = ARTIC_PARAMS.index("lip_open")
 TUCK = ARTIC_PARAMS.index("lower_lip_tuck")

@@ -12,7 +12,7 @@ from fapstream.coart.track import ArticTrack, frame_times_ns
 from fapstream.phones import info
 from fapstream.wire import FRAME_DECODER, Encoder
 
-from helpers import utt
+from coart_helpers import utt
 
 artic_vectors = st.tuples(*[st.floats(*PARAM_RANGES[p]) for p in ARTIC_PARAMS])
 

@@ -10,7 +10,7 @@ from hypothesis import given, settings, strategies as st
 from fapstream.coart.model import CMModel, TargetsModel, load, load_model, save_model
 from fapstream.errors import ConfigError, FileFormatError
 
-from helpers import utt
+from coart_helpers import utt
 
 
 def test_defaults_are_documented_knowledge_sets():

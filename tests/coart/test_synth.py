@@ -13,7 +13,7 @@ from fapstream.artic import ARTIC_PARAMS, TONGUE_PARAMS
 from fapstream.utterance import AudioClip, Utterance
 from fapstream.wire import MAX_AUDIO_PCM, Audio, End, Frame, Hello, UtteranceMsg
 
-from helpers import utt
+from coart_helpers import utt
 
 
 @pytest.mark.parametrize("model", ["targets", "cm"])
