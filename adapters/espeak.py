@@ -102,7 +102,10 @@ CS_PHONEMES: Mapping[str, str] = {
     # ";" is the cs voice's hiatus unit between a vowel-final and a vowel-initial
     # word (observed: "tři auta" -> t R^ 'i ; 'aU ...): a glottal onset.
     ";": "?",
+    "eI": "e j",  # loanword diphthong (okej, hej)
 }
+# Both tables were checked against every mnemonic espeak-ng 1.52 emits for 6,000
+# random words of the MFA Czech dictionary and of CMUdict (docs/frontend.md).
 # English (espeak-ng en voice, phonemes from ph_english). Rhotic/r-coloured
 # vowels map to ER; "@" (schwa) and "3" to AH/ER; "I2"/"i" weak vowels to IH/IY.
 EN_PHONEMES: Mapping[str, str] = {
@@ -117,6 +120,10 @@ EN_PHONEMES: Mapping[str, str] = {
     "S": "SH", "Z": "ZH", "h": "HH", "m": "M", "n": "N", "N": "NG", "l": "L", "r": "R",
     "r-": "R", "w": "W", "j": "Y", "?": "T", "n-": "N", "m-": "M", "l/": "L", "l/2": "L",
     "_": "#", "_:": "#", "_!": "#", "_^_": "#",
+    "x": "K", "@-": "AH", "O~": "AO",  # loch; reduced schwa; French nasal vowel
+    # ";" is a hiatus onset between words (the end): English has no glottal
+    # symbol, so it is no segment of its own and its time stays with the previous one
+    ";": "",
 }
 _TABLES = {"cs": CS_PHONEMES, "en": EN_PHONEMES}
 _VOICES = {"cs": "cs", "en": "en"}  # espeak voice names
@@ -241,6 +248,8 @@ def synthesize(text: str, lang: str = "cs", rate: float = 1.0) -> Utterance:
         if name is None:
             continue
         phones = _map(lang, name)
+        if not phones:
+            continue  # absorbed: the previous segment runs on to the next event
         t_ns = round(sample * ns_per_sample)
         if phones == ["#"] and starts and starts[-1][0] == ["#"]:
             continue
