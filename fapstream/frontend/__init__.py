@@ -34,6 +34,7 @@ import warnings
 from typing import Iterator
 
 from ..errors import FapStreamError
+from ..phones import LANGS
 from ..utterance import Utterance
 from . import czech
 from .durations import check_rate, timed
@@ -42,7 +43,6 @@ from .numbers import expand_cs, expand_en
 __all__ = ["text_to_utterance", "text_to_phones", "UnknownCharacterError",
            "UnknownCharacterWarning", "LANGS", "ENGINES"]
 
-LANGS = ("cs", "en")
 ENGINES = ("rules", "espeak")
 
 # Punctuation -> pause. Sentence ends are long pauses, phrase breaks short ones.
@@ -75,7 +75,10 @@ class UnknownCharacterWarning(UserWarning):
 
 
 def _tokens(text: str, lang: str, lenient: bool) -> Iterator[tuple[str, str]]:
-    """Yield ("word", lower-case word) and ("pause", "#"|"$") in text order."""
+    """("word", lower-case word) and ("pause", "#"|"$") tokens in text order.
+
+    All unknown characters are collected first, so the error names every one.
+    """
     letters = czech.LETTERS if lang == "cs" else _EN_LETTERS
     unknown: list[str] = []
     out: list[tuple[str, str]] = []

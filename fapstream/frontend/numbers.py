@@ -215,7 +215,7 @@ def expand_cs(text: str) -> str:
             if re.match(r"\s*(?:[a-záčďéěíňóřšťúůýž]|\d)", after):
                 return (out or cs_ordinal(digits)) + " "
             return (out or cs_cardinal(digits)) + "."
-        return out or cs_cardinal(digits)
+        return f" {out or cs_cardinal(digits)} "  # spaced: "5km" -> " pět km"
 
     text = _CS_NUMBER.sub(number, text)  # before abbreviations: "25. Např." is a cardinal
     text = _abbrev(text, CS_ABBREVIATIONS)
