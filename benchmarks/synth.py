@@ -1,0 +1,100 @@
+"""Synthesis speed: text -> first FAP frame, and offline speed in multiples of real time.
+
+Prints, per model (targets, cm, and a trained tree model with all 12 parameters):
+
+1. latency from text to the first FAP frame for a 10-word Czech sentence
+   (front end + coarticulation + §5.3 rules + frames; target <= 5 ms), with the
+   front end alone as the raw baseline measured in the same run;
+2. offline synthesis of 10 minutes of speech (25 fps, frames built), as a
+   multiple of real time (target >= 1000x), with the split between the model,
+   the §5.3 projection and frame building.
+
+Medians of repeats. Run: ``python benchmarks/synth.py`` (needs the train
+extra only for the trained-tree model, which it trains on a synthetic corpus).
+"""
+from __future__ import annotations
+
+import statistics
+import sys
+import time
+
+import numpy as np
+
+from fapstream import synthesize
+from fapstream.artic import ARTIC_PARAMS
+from fapstream.coart import render
+from fapstream.coart.invariants import enforce
+from fapstream.coart.mapping import artic_to_frames
+from fapstream.coart.model import load_model
+from fapstream.frontend import text_to_utterance
+from fapstream.utterance import Utterance
+from fapstream.wire import Segment
+
+SENTENCE = "Dobrý den, já jsem mluvící hlava a umím mluvit česky."  # 10 words
+LONG_TEXT = ("Byl pozdní večer, první máj, večerní máj, byl lásky čas. Hrdliččin zval ku lásce "
+             "hlas, kde borový zaváněl háj. O lásce šeptal tichý mech, květoucí strom lhal lásky žel.")
+
+
+def median_ms(fn, repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return 1e3 * statistics.median(times)
+
+
+def trained_tree_model():
+    from fapstream.coart import synthetic, train
+
+    recs, _ = synthetic.targets_corpus(150, seed=0, params=ARTIC_PARAMS)
+    return train.train_targets(recs, "cs", params=ARTIC_PARAMS, folds=5)
+
+
+def ten_minutes() -> Utterance:
+    base = text_to_utterance(LONG_TEXT, lang="cs")
+    segs, off = [], 0
+    while off < 600_000_000_000:
+        for s in base.segments:
+            segs.append(Segment(phone=s.phone, start_ns=s.start_ns + off, dur_ns=s.dur_ns))
+        off += base.duration_ns
+    return Utterance("cs", tuple(segs), None)
+
+
+def main() -> int:
+    print("training a tree model on a synthetic corpus (all 12 parameters) ...", file=sys.stderr)
+    models = {"targets": load_model("targets", "cs"), "cm": load_model("cm", "cs"),
+              "targets (trained trees)": trained_tree_model()}
+    n_trees = len(models["targets (trained trees)"].trees)
+    for m in models.values():  # warm caches
+        synthesize(SENTENCE, model=m).frames
+    fe = median_ms(lambda: text_to_utterance(SENTENCE, lang="cs"), 50)
+    print(f"\n1. text -> first FAP frame, 10-word Czech sentence ({SENTENCE!r}), median of 50")
+    print(f"   front end alone (raw baseline): {fe:.2f} ms")
+    for name, m in models.items():
+        total = median_ms(lambda: synthesize(SENTENCE, model=m).frames[0], 50)
+        extra = f" ({n_trees} trees)" if "trained" in name else ""
+        print(f"   {name + extra:<38} {total:6.2f} ms  ({total / fe:4.1f}x the front end; "
+              f"target <= 5 ms: {'ok' if total <= 5 else 'MISSED'})")
+
+    utt = ten_minutes()
+    dur_s = utt.duration_ns / 1e9
+    print(f"\n2. offline synthesis of {dur_s / 60:.1f} min of speech ({len(utt.segments)} segments, "
+          f"25 fps, {int(dur_s * 25)} frames), median of 3")
+    for name, m in models.items():
+        total = median_ms(lambda: synthesize(utt, model=m).frames, 3) / 1e3
+        track, _ = render(utt, model=m, fps=25)
+        idx = m._idx(utt)
+        t_raw = median_ms(lambda: m.raw(utt, track.t_ns, 25), 3) / 1e3
+        raw, tuck = m.raw(utt, track.t_ns, 25)
+        rules = [m.rules[i] for i in idx]
+        t_enf = median_ms(lambda: enforce(utt, track.t_ns, raw, 25, rules, tuck), 3) / 1e3
+        t_fr = median_ms(lambda: artic_to_frames(track, phones=utt, wall_clock=lambda: 0), 3) / 1e3
+        print(f"   {name:<26} {total:6.2f} s = {dur_s / total:7.0f}x real time (target >= 1000x: "
+              f"{'ok' if dur_s / total >= 1000 else 'MISSED'}); model {t_raw:.2f} s, "
+              f"§5.3 rules {t_enf:.2f} s, frames {t_fr:.2f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
