@@ -28,7 +28,7 @@ examples:
       --annotation tests/data/cartoon/astronaut.json -o astronaut.mp4
   fapstream cartoon --from talk.faplog --image me.png --annotation me.json -o talk.mp4
   fapstream cartoon --listen tcp://127.0.0.1:5570 --stream studio -o live_frames/
-  fapstream cartoon --default-face face.png --json    write the default picture + annotation
+  fapstream cartoon --default-face face.png    the default picture + face.json, to copy from
 
 exit codes: 0 ok, 1 failure (bad annotation: the error names the field), 2 usage."""
 

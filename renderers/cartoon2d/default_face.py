@@ -24,8 +24,8 @@ _EYES = {  # face's right eye is on the viewer's left
     "left": {"outer": (352.0, 232.0), "inner": (282.0, 233.0), "upper": (317.0, 207.0),
              "lower": (317.0, 253.0), "pupil": (315.0, 231.0)},
 }
-_BROWS = {"right": ((230.0, 186.0), (198.0, 173.0), (164.0, 181.0)),
-          "left": ((282.0, 186.0), (314.0, 173.0), (348.0, 181.0))}
+_BROWS = {"right": ((228.0, 184.0), (197.0, 175.0), (165.0, 182.0)),
+          "left": ((284.0, 184.0), (315.0, 175.0), (347.0, 182.0))}
 _NOSE = {"bottom": (256.0, 300.0), "tip": (256.0, 292.0)}
 _CHIN = (256.0, 428.0)
 _MOUTH = {
@@ -130,9 +130,13 @@ def draw_default() -> np.ndarray:
         d.line([P(p) for p in bot], fill=C["skin_shadow"], width=int(2 * k), joint="curve")
     # brows
     for side, pts in _BROWS.items():
-        d.line([P(p) for p in pts], fill=C["hair"], width=int(9 * k), joint="curve")
+        a, m, b = (np.array(p) for p in pts)
+        # a quadratic curve through the three points (passes m at t = 0.5)
+        ctrl = 2 * m - 0.5 * (a + b)
+        curve = [tuple((1 - t) ** 2 * a + 2 * t * (1 - t) * ctrl + t ** 2 * b) for t in np.linspace(0, 1, 20)]
+        d.line([P(p) for p in curve], fill=C["hair"], width=int(8 * k), joint="curve")
         for p in (pts[0], pts[-1]):
-            ell(p[0], p[1], 4.5, 4.5, fill=C["hair"])
+            ell(p[0], p[1], 4.0, 4.0, fill=C["hair"])
     # nose: a soft shadow and two nostrils
     nb = _NOSE["bottom"]
     d.arc([(nb[0] - 18) * k, (nb[1] - 26) * k, (nb[0] + 18) * k, (nb[1] + 2) * k], 20, 160,

@@ -135,3 +135,21 @@ def test_mesh_is_a_valid_tiling(face):
     assert np.all(area[~face.hole] > 0)  # no folded triangle in the picture
     h, w = face.shape
     assert abs(0.5 * area.sum() - (w - 1) * (h - 1)) < 1.0  # the mesh covers the whole picture
+
+
+@pytest.mark.parametrize("fap_n, axis, sign", [
+    (50, 0, -1),  # roll to the face's right: the forehead goes to the viewer's left
+    (49, 0, +1),  # yaw to the face's left: the face moves to the viewer's right
+    (48, 1, +1),  # pitch down: the face moves down (y grows)
+])
+def test_head_rotation_directions(face, fap_n, axis, sign):
+    brow = face.annotation.brows["left"][1]
+    vi = int(np.argmin(np.linalg.norm(face.vertices - brow, axis=1)))
+    head = np.zeros(3)
+    head[fap_n - 48] = 5000  # 0.05 rad
+    moved = face._head(face.vertices.copy(), head)
+    assert sign * (moved[vi, axis] - face.vertices[vi, axis]) > 0.5
+    # the picture's corners never move
+    corners = [int(np.argmin(np.linalg.norm(face.vertices - c, axis=1)))
+               for c in ([0, 0], [face.shape[1] - 1, face.shape[0] - 1])]
+    np.testing.assert_allclose(moved[corners], face.vertices[corners])
