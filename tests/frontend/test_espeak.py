@@ -8,7 +8,7 @@ import pytest
 
 from fapstream.adapters import espeak
 from fapstream.frontend import text_to_utterance
-from fapstream.phones import inventory, PAUSES
+from fapstream.phones import PAUSES, info, inventory
 
 TEXTS = {
     "cs": "Dobrý den, tři auta a pět koček. Děti, ťukání, hřích, chata, euro, džbán, tramvaj.",
@@ -111,3 +111,20 @@ def test_mnemonic_tables_cover_real_vocabulary(shared):
         for i in range(0, len(sample), 200):
             u = espeak.synthesize(". ".join(sample[i:i + 200]), lang=lang)
             assert set(u.phones) <= set(inventory(lang))
+
+
+@pytest.mark.parametrize("lang,word,stop", [("cs", "apa", "p"), ("cs", "ata", "t"),
+                                            ("en", "a cup", "K"), ("en", "upper", "P")])
+def test_shifted_stop_start_lies_in_the_silent_closure(lang, word, stop):
+    """The stop segment's first part (before espeak's release event) is the silent closure."""
+    evs, audio = espeak.events(word, lang=lang)
+    u = espeak.synthesize(word, lang=lang)
+    x = audio.samples.astype(np.float64)
+    seg = next(s for s in u.segments if s.phone == stop)
+    vowel = next(s for s in u.segments if info(lang, s.phone).kind == "vowel")
+    rate = audio.rate
+    closure = x[seg.start_ns * rate // 10**9: (seg.start_ns + espeak.STOP_CLOSURE_NS) * rate // 10**9]
+    vow = x[vowel.start_ns * rate // 10**9: vowel.end_ns * rate // 10**9]
+    rms = lambda a: float(np.sqrt(np.mean(a ** 2)))
+    assert len(closure) > 0.03 * rate
+    assert rms(closure) < 0.15 * rms(vow)
