@@ -194,6 +194,7 @@ class ArkitMap:
         self._row_w = np.where(scale > 0, 1.0 / np.where(scale > 0, scale, 1.0), 0.0)
         self._A = self._row_w[:, None] * self.matrix[:, [a.pos for a in self._axes]]
         self._pinv = np.linalg.pinv(self._A)
+        self._H = self._A.T @ self._A
         # Bounds of each axis value: pos weight <= 1, neg weight <= 1.
         self._lo = np.array([-a.neg_scale if a.neg is not None else 0.0 for a in self._axes])
         self._hi = np.ones(len(self._axes))
@@ -262,8 +263,9 @@ class ArkitMap:
         b = f * self._row_w
         x = b @ self._pinv.T
         bad = np.flatnonzero(np.any((x < self._lo - 1e-12) | (x > self._hi + 1e-12), axis=1))
+        prev = None
         for r in bad:
-            x[r] = self._bounded(b[r])
+            x[r] = prev = self._bounded(b[r], prev)
         out = np.zeros((f.shape[0], len(self.shapes)))
         for k, ax in enumerate(self._axes):
             out[:, ax.pos] = np.clip(x[:, k], 0.0, 1.0)
@@ -273,34 +275,41 @@ class ArkitMap:
             out = out[:, self._mirror]
         return out[0] if single else out
 
-    def _bounded(self, b: np.ndarray) -> np.ndarray:
-        """Box-constrained least squares (Stark & Parker's BVLS): free variables
-        are solved exactly, a step that would leave the box stops at the first
-        bound, and the variable whose gradient most wants back in is released
-        until the KKT conditions hold."""
-        A, lo, hi = self._A, self._lo, self._hi
-        x = np.clip(self._pinv @ b, lo, hi)
+    def _bounded(self, b: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:
+        """Box-constrained least squares (Stark & Parker's BVLS) on the normal
+        equations ``H x = g`` (43 unknowns, so each solve is a small dense one):
+        free variables are solved exactly, a step that would leave the box stops
+        at the first bound, and the variable whose gradient most wants back in
+        is released until the KKT conditions hold. *x0* warm-starts it (the
+        previous frame's answer: consecutive frames share most of the active set)."""
+        H, lo, hi = self._H, self._lo, self._hi
+        g0 = self._A.T @ b
+        x = np.clip(self._pinv @ b if x0 is None else x0, lo, hi)
         free = (x > lo) & (x < hi)
         tol = 1e-10
         for _ in range(10 * len(x)):
             for _ in range(len(x) + 1):  # solve on the free set, stepping back into the box
                 if not free.any():
                     break
-                rhs = b - A[:, ~free] @ x[~free]
-                z = np.linalg.lstsq(A[:, free], rhs, rcond=None)[0]
-                xf = x[free]
-                out = (z < lo[free]) | (z > hi[free])
+                fi = np.flatnonzero(free)
+                rhs = g0[fi] - H[np.ix_(fi, ~free)] @ x[~free]
+                try:
+                    z = np.linalg.solve(H[np.ix_(fi, fi)], rhs)
+                except np.linalg.LinAlgError:
+                    z = np.linalg.lstsq(H[np.ix_(fi, fi)], rhs, rcond=None)[0]
+                xf, lf, hf = x[fi], lo[fi], hi[fi]
+                out = (z < lf) | (z > hf)
                 if not out.any():
-                    x[free] = z
+                    x[fi] = z
                     break
-                bound = np.where(z < lo[free], lo[free], hi[free])
+                bound = np.where(z < lf, lf, hf)
                 alpha = np.min((bound[out] - xf[out]) / (z[out] - xf[out]))
-                x[free] = np.clip(xf + alpha * (z - xf), lo[free], hi[free])
-                idx = np.flatnonzero(free)
-                hit = (x[idx] <= lo[idx] + tol) | (x[idx] >= hi[idx] - tol)
-                x[idx[hit]] = np.where(x[idx[hit]] <= lo[idx[hit]] + tol, lo[idx[hit]], hi[idx[hit]])
-                free[idx[hit]] = False
-            g = A.T @ (b - A @ x)  # descent direction of the cost
+                x[fi] = np.clip(xf + alpha * (z - xf), lf, hf)
+                at_lo, at_hi = x[fi] <= lf + tol, x[fi] >= hf - tol
+                x[fi[at_lo]] = lf[at_lo]
+                x[fi[at_hi]] = hf[at_hi]
+                free[fi[at_lo | at_hi]] = False
+            g = g0 - H @ x  # descent direction of the cost
             want = np.where(~free & (x <= lo) & (g > tol), g, 0.0) \
                 + np.where(~free & (x >= hi) & (g < -tol), -g, 0.0)
             if not want.any():
