@@ -17,7 +17,8 @@ all samples, CSR, float32) so a frame is ``V + W @ dS``.
 
 The jaw weight of a skin vertex (1 = moves with the jaw) is an inverse-distance
 blend over geodesic distances to the jaw's anchor points: 1 at the chin
-points, ``lower_lip_share`` (scaled by the rotation's own lever arm) at the
+points, ``lower_lip_share`` (scaled by the rotation's own lever arm and by the
+share of the lip FAPs that reaches the point, ``jaw_weights``) at the
 lower-lip points, 0 at the fixed points, faded to 0 at ``radius`` from the
 nearest jaw point.
 
@@ -33,13 +34,13 @@ from pathlib import Path
 import numpy as np
 
 from .face import Curve, Face
-from .splines import chord_parameter, spline_basis
+from .splines import chord_parameter, sample_parameters, spline_basis
 
 __all__ = ["Binding", "bind", "edge_graph", "weights_of", "SCHEMES"]
 
 log = logging.getLogger(__name__)
 SCHEMES = ("extended", "basic")
-_CACHE_VERSION = 3
+_CACHE_VERSION = 5
 _LOWER_LIP_POINTS = ("2.3", "2.8", "2.9", "8.2", "8.7", "8.8")
 
 
@@ -122,8 +123,7 @@ def _imprint(V, graph, curve: Curve, P: np.ndarray, knot_v: list, samples: np.nd
             imp[:] = knot_v[0]
         return imp
     t = chord_parameter(P, curve.closed)
-    ts = np.linspace(0.0, t[-1], M, endpoint=not curve.closed)
-    seg = np.clip(np.searchsorted(t, ts, side="right") - 1, 0, len(t) - 2)
+    ts, seg = sample_parameters(P, curve.closed, curve.samples)
     known = [v for v in knot_v if v is not None]
     score = dist.copy()
     if known:
@@ -146,9 +146,8 @@ def _imprint(V, graph, curve: Curve, P: np.ndarray, knot_v: list, samples: np.nd
         if v is None:
             continue
         ti = t[i]
-        s = int(np.argmin(np.abs(ts - ti) if not curve.closed else
-                          np.minimum(np.abs(ts - ti), t[-1] - np.abs(ts - ti))))
-        imp[s] = v
+        hit = np.where(np.abs(ts - ti) < 1e-12 * max(t[-1], 1e-12))[0]
+        imp[hit] = v
     return imp
 
 
@@ -167,26 +166,67 @@ def _zones(face: Face, mesh: str, curves: list[Curve], offsets: dict, samples_al
         S = samples_all[sl]
         imp = _imprint(V, graph, c, P, knot_v, S)
         d_imp = np.linalg.norm(V[imp] - S, axis=1)
-        # a vertex claimed by several samples keeps the nearest sample
-        order = np.lexsort((np.arange(len(imp)), d_imp))
-        src_vertex, first = np.unique(imp[order], return_index=True)
-        src_sample = order[first]
-        dist, _, src = dijkstra(graph, directed=False, indices=src_vertex, limit=c.radius,
-                                min_only=True, return_predecessors=True)
-        reached = np.where(np.isfinite(dist) & (dist < c.radius))[0]
-        sample_of_vertex = np.full(len(V), -1)
-        sample_of_vertex[src_vertex] = src_sample
-        j = sample_of_vertex[src[reached]]
-        ok = j >= 0
-        reached, j = reached[ok], j[ok]
-        D = dist[reached]
+        # a vertex claimed by several samples keeps the nearest one; exact ties (mirror-image
+        # samples claiming a midline vertex) share it equally, so symmetry survives
+        src_vertex = np.unique(imp)
+        pos = np.searchsorted(src_vertex, imp)
+        best = np.full(len(src_vertex), np.inf)
+        np.minimum.at(best, pos, d_imp)
+        tol = 1e-9 * max(float(np.ptp(V, axis=0).max()), 1e-12)
+        claim = np.where(d_imp <= best[pos] + tol)[0]
+        claim = claim[np.argsort(pos[claim], kind="stable")]
+        cpos = pos[claim]
+        counts = np.bincount(cpos, minlength=len(src_vertex))
+        starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+        dist, pred, src = dijkstra(graph, directed=False, indices=src_vertex, limit=c.radius,
+                                   min_only=True, return_predecessors=True)
+        reached = np.where(np.isfinite(dist) & (dist < c.radius) & (src >= 0))[0]
+        rsrc = src[reached]
+        rshare = np.ones(len(reached))
+        # geodesic ties between different imprints (a midline vertex between mirror-image
+        # samples): share the vertex between both, again so symmetry survives
+        gc = graph.tocoo()
+        u, v, w = gc.row, gc.col, gc.data
+        ok = np.isfinite(dist[u]) & np.isfinite(dist[v]) & (src[u] >= 0) & (src[v] >= 0) & (src[u] != src[v])
+        gap = np.full(len(u), np.inf)
+        gap[ok] = np.abs(dist[u[ok]] + w[ok] - dist[v[ok]])
+        tie = ok & (gap <= tol + 1e-7 * np.where(ok, dist[v], 0)) & (dist[v] < c.radius)
+        alt = np.full(len(V), -1)
+        if np.any(tie):
+            tv, first_tie = np.unique(v[tie], return_index=True)
+            alt[tv] = src[u[tie]][first_tie]
+            # a vertex reached through a shared vertex is shared too (pointer jumping)
+            for _ in range(64):
+                p_ = np.where((alt < 0) & (pred >= 0), pred, -1)
+                take = (p_ >= 0)
+                take[take] &= alt[p_[take]] >= 0
+                if not take.any():
+                    break
+                alt[take] = alt[p_[take]]
+            tv = reached[alt[reached] >= 0]
+            inv = np.full(len(V), -1)
+            inv[reached] = np.arange(len(reached))
+            rshare[inv[tv]] = 0.5
+            reached = np.concatenate([reached, tv])
+            rsrc = np.concatenate([rsrc, alt[tv]])
+            rshare = np.concatenate([rshare, np.full(len(tv), 0.5)])
+        spos = np.searchsorted(src_vertex, rsrc)
+        cnt = counts[spos]
+        reached_rep = np.repeat(reached, cnt)
+        offs = np.repeat(starts[spos], cnt) + (np.arange(cnt.sum()) - np.repeat(np.cumsum(cnt) - cnt, cnt))
+        j = claim[offs]
+        share = np.repeat(rshare / cnt, cnt)
+        D = dist[reached_rep]
         n_, wb = weights_of(c, D, scheme)
+        n_ = n_ * share
+        wb = wb * share
+        reached = reached_rep
         rows.append(reached)
         cols.append(j + sl.start)
         num.append(n_)
         wbs.append(wb)
         curve_id.append(np.full(len(reached), ci))
-        zone[c.name] = reached
+        zone[c.name] = np.unique(reached)
     N = len(V)
     S_total = len(samples_all)
     if not rows:
@@ -204,8 +244,14 @@ def _zones(face: Face, mesh: str, curves: list[Curve], offsets: dict, samples_al
     return W, zone
 
 
-def jaw_weights(face: Face, *, angle: float = 0.05) -> np.ndarray:
-    """Per skin vertex share of the jaw's motion (module docstring)."""
+def jaw_weights(face: Face, transfer: dict[str, float] | None = None) -> np.ndarray:
+    """Per skin vertex share of the jaw's motion (module docstring).
+
+    ``transfer``: per lower-lip FP, the fraction of a uniform curve displacement that
+    reaches its vertex (the row sum of ``W``; below 1 where zones overlap). The jaw
+    drags those points by ``lower_lip_share x transfer`` of the chin's motion, so a
+    producer that cancels the drag with the lower-lip FAPs (DESIGN §4) closes the lips.
+    """
     from scipy.sparse.csgraph import dijkstra
     jaw = face.jaw
     skin = jaw["skin"]
@@ -245,7 +291,8 @@ def jaw_weights(face: Face, *, angle: float = 0.05) -> np.ndarray:
     for p in jp:
         if p in _LOWER_LIP_POINTS and abs(chin) > 0:
             lever = dy(face.feature_points[p]) / chin
-            target[p] = min(1.0, share / lever) if lever > 0 else 1.0
+            k = (transfer or {}).get(p, 1.0)
+            target[p] = min(1.0, share * k / lever) if lever > 0 else 1.0
         else:
             target[p] = 1.0
     for p in fp_:
@@ -312,7 +359,13 @@ def bind(face: Face, scheme: str = "extended", cache_dir: str | Path | None = No
         cs = [c for c in face.curves if c.mesh == mesh]
         if cs:
             W[mesh], zone[mesh] = _zones(face, mesh, cs, offsets, samples, scheme)
-    jw = jaw_weights(face)
+    skin = face.jaw["skin"]
+    transfer = {}
+    if skin in W:
+        rs = np.asarray(W[skin].sum(axis=1)).ravel()
+        transfer = {p: float(rs[face.fp_vertex[p][1]]) for p in _LOWER_LIP_POINTS
+                    if face.fp_vertex.get(p, (None,))[0] == skin and rs[face.fp_vertex[p][1]] > 0}
+    jw = jaw_weights(face, transfer)
     b = Binding(point_names=names, B=B, curve_slices=offsets, W=W, zone=zone, jaw_weight=jw,
                 samples=samples)
     if cache_file is not None:

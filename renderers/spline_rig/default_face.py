@@ -554,29 +554,24 @@ def _cavity():
 
 
 def _ears(skinV):
-    """Two ears: flattened, tilted shells on the sides of the head at eye-nose height."""
-    Vs, Fs, Cs = [], [], []
+    """Two ears: flattened, tilted shells on the sides of the head; the right one mirrors the left."""
     base, F0, theta = _sphere(12, 18)
-    off = 0
-    for side in (1, -1):
-        V = base * np.array([0.0065, 0.029, 0.0165])
-        # the rim curls forward at the top; tilt back by 12 degrees
-        V[:, 2] += 0.004 * (V[:, 1] / 0.029) ** 2
-        ang = np.radians(-12)
-        c, s = np.cos(ang), np.sin(ang)
-        y, z = V[:, 1].copy(), V[:, 2].copy()
-        V[:, 1], V[:, 2] = c * y - s * z, s * y + c * z
-        # seat it on the skin at the side of the head
-        sel = (np.abs(skinV[:, 1] - 0.010) < 0.004) & (skinV[:, 2] < 0.0) & (skinV[:, 2] > -0.03)
-        xside = np.max(np.abs(skinV[sel, 0])) if np.any(sel) else 0.075
-        V += np.array([side * (xside + 0.0035), 0.008, -0.014])
-        F = F0 if side == 1 else F0[:, [0, 2, 1]]
-        F = _orient_outward(V, F)
-        Vs.append(V)
-        Fs.append(F + off)
-        off += len(V)
-        Cs.append(np.tile(np.array([0.91, 0.70, 0.60, 1.0]), (len(V), 1)))
-    return np.vstack(Vs), np.vstack(Fs), np.vstack(Cs).astype(np.float32)
+    V = base * np.array([0.0065, 0.029, 0.0165])
+    # the rim curls forward at the top; tilt back by 12 degrees
+    V[:, 2] += 0.004 * (V[:, 1] / 0.029) ** 2
+    ang = np.radians(-12)
+    c, s = np.cos(ang), np.sin(ang)
+    y, z = V[:, 1].copy(), V[:, 2].copy()
+    V[:, 1], V[:, 2] = c * y - s * z, s * y + c * z
+    # seat it on the skin at the side of the head
+    sel = (np.abs(skinV[:, 1] - 0.010) < 0.004) & (skinV[:, 2] < 0.0) & (skinV[:, 2] > -0.03)
+    xside = np.max(np.abs(skinV[sel, 0])) if np.any(sel) else 0.075
+    VL = V + np.array([xside + 0.0035, 0.008, -0.014])
+    FL = _orient_outward(VL, F0)
+    VR = VL * np.array([-1.0, 1.0, 1.0])
+    FR = FL[:, [0, 2, 1]]
+    col = np.tile(np.array([0.91, 0.70, 0.60, 1.0]), (2 * len(VL), 1)).astype(np.float32)
+    return np.vstack([VL, VR]), np.vstack([FL, FR + len(VL)]), col
 
 
 def _nearest(V, p, mask=None):
