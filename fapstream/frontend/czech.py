@@ -34,9 +34,10 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from typing import Iterable, Sequence
+from typing import Iterable, Mapping, Sequence
 
-__all__ = ["WORD_RULES", "HARD_DTN_PATTERNS", "GLOTTAL_PREFIXES", "NO_GLOTTAL_PREFIX_STEMS",
+__all__ = ["WORD_RULES", "HARD_DTN_PATTERNS", "GLOTTAL_PREFIXES", "CONSONANT_PREFIXES",
+           "NO_GLOTTAL_PREFIX_STEMS",
            "PREPOSITIONS", "VOWEL_LETTERS", "LETTERS", "word_phones", "phrase_phones",
            "apply_phrase_rules", "Word"]
 
@@ -133,6 +134,10 @@ HARD_DTN_PATTERNS: tuple[str, ...] = (
 GLOTTAL_PREFIXES: tuple[str, ...] = (
     "spolu", "proti", "mimo", "pře", "při", "pro", "na", "po", "za", "do", "ne", "vy", "vý",
 )
+# Consonant-final prefixes, only before the vowels after which they are reliably
+# a boundary (bez-ohledný, bez-úhonný, od-umřít, od-účtovat, roz-účtovat); the
+# glottal stop then devoices the prefix's last consonant (b e s ? o h l e d n I).
+CONSONANT_PREFIXES: Mapping[str, str] = {"bez": "aoúu", "od": "úu", "roz": "ú"}
 # Word starts where a listed prefix is not a prefix (or the vowels form a
 # diphthong anyway): pouze, pouto, doufat, proud, neutrální, poezie, naivní.
 NO_GLOTTAL_PREFIX_STEMS: tuple[str, ...] = (
@@ -230,6 +235,10 @@ def _split_prefix(word: str) -> tuple[str, str] | None:
         rest = word[len(prefix):]
         if word.startswith(prefix) and rest and rest[0] in VOWEL_LETTERS and rest[0] != "ě" \
                 and len(rest) >= 2:
+            return prefix, rest
+    for prefix, vowels in CONSONANT_PREFIXES.items():
+        rest = word[len(prefix):]
+        if word.startswith(prefix) and len(rest) >= 2 and rest[0] in vowels:
             return prefix, rest
     return None
 

@@ -127,7 +127,8 @@ REASONS: Mapping[str, str] = {
     "prefix": "dictionary forms a diphthong across a prefix boundary (ne-u, po-u, na-u); "
               "the boundary has a glottal stop and two vowels",
     "voicing": "dictionary misses voicing assimilation or final devoicing (obstruent voicing "
-               "follows the next obstruent; word-final obstruents before a pause are voiceless)",
+               "follows the next obstruent; obstruents before a pause or a glottal stop are "
+               "voiceless)",
     "nasal": "dictionary misses nasal place assimilation (n -> ŋ before k/g, m/n -> ɱ before f/v)",
     "sx": "word-internal s+h: the dictionary has Moravian [zɦ], we use Bohemian [sx] (both "
           "standard; our documented choice)",
