@@ -211,7 +211,7 @@ class CartoonFace:
 
     Attributes
     ----------
-    pose : (68,) float FAP vector of the picture's own mouth opening.
+    pose : (68,) FAP vector (whole units) of the picture's own mouth opening.
     fapu : dict of FAPU in pixels (MW, MNS, ENS, ES, IRISD) and AU (radians).
     feature_points : neutral (closed-mouth) MPEG-4 feature points, pixels, y down.
     vertices, triangles, hole : the mesh (picture positions), (T, 3) ints, (T,) bool.
@@ -515,6 +515,9 @@ class CartoonFace:
                         pose[n - 1] = sign * (pic[1] - neu[1]) / mns
         for i_n, o_n in INNER_TO_OUTER.items():
             pose[o_n - 1] = pose[i_n - 1]
+        # whole FAP units, as frames carry them: a wire frame equal to the pose is
+        # then exactly the pose (the neutral lips absorb the < 0.5 unit rounding)
+        pose = np.rint(pose)
         self.pose = pose
         driven_disp_pose = (Gd @ pose)
         d_idx = np.flatnonzero(~is_free)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from fapstream.renderers.cartoon2d import JAW1_FAP3, CartoonFace
 from fapstream.wire import make_frame
@@ -153,3 +154,24 @@ def test_head_rotation_directions(face, fap_n, axis, sign):
     corners = [int(np.argmin(np.linalg.norm(face.vertices - c, axis=1)))
                for c in ([0, 0], [face.shape[1] - 1, face.shape[0] - 1])]
     np.testing.assert_allclose(moved[corners], face.vertices[corners])
+
+
+@settings(max_examples=6, deadline=None)
+@given(gap=st.floats(1.0, 14.0), tilt=st.floats(-3.0, 3.0), share=st.floats(0.0, 1.0))
+def test_any_open_mouth_round_trips(default_face, gap, tilt, share):
+    """For an annotation whose lips are apart by *gap* px (tilted), the pose frame
+    reproduces the picture and zero FAPs close the lips with no cavity."""
+    from fapstream.renderers.cartoon2d import default_annotation
+
+    ann = default_annotation()
+    m = ann.mouth
+    u = np.linspace(0, 1, len(m["inner_upper"]))
+    bump = gap * np.sin(np.pi * u) * (1 + tilt * (u - 0.5) / 6)
+    m["inner_upper"] = m["inner_upper"] - np.stack([0 * u, share * 0.3 * bump], 1)
+    m["inner_lower"] = m["inner_lower"] + np.stack([0 * u, (1 - share * 0.3) * bump], 1)
+    face = CartoonFace(default_face.image, ann)
+    assert face.pose[3] < 0 and face.pose[4] < 0
+    out = face.render(_wire_pose(face), static_eps_px=-1.0)
+    assert np.max(np.abs(out.astype(int) - face.image.astype(int))) <= 1
+    face.render(np.zeros(68), static_eps_px=-1.0)
+    assert face.last_cavity.size == 0
