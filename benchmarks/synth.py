@@ -84,7 +84,7 @@ def main() -> int:
     for name, m in models.items():
         total = median_ms(lambda: synthesize(utt, model=m).frames, 3) / 1e3
         track, _ = render(utt, model=m, fps=25)
-        idx = m._idx(utt)
+        idx = m.phone_indices(utt)
         t_raw = median_ms(lambda: m.raw(utt, track.t_ns, 25), 3) / 1e3
         raw, tuck = m.raw(utt, track.t_ns, 25)
         rules = [m.rules[i] for i in idx]

@@ -75,7 +75,7 @@ def render(utt, model="targets", fps: float = 25) -> tuple[ArticTrack, object]:
     if t_ns[-1] < end:
         t_ns = frame_times_ns(n + 1, fps)
     raw, tuck = m.raw(utt, t_ns, fps)
-    idx = m._idx(utt)
+    idx = m.phone_indices(utt)
     rules = [m.rules[i] for i in idx]
     vals = enforce(utt, t_ns, raw, fps, rules, tuck)
     return ArticTrack(ARTIC_PARAMS, vals, fps, t_ns), m

@@ -72,7 +72,8 @@ class Model:
         self.T = np.array([tg.targets(lang, p) for p in self.phones])  # (V, P)
         self.rules = [tg.rule(lang, p) for p in self.phones]
 
-    def _idx(self, utt: Utterance) -> np.ndarray:
+    def phone_indices(self, utt: Utterance) -> np.ndarray:
+        """Row of each segment's phone in the model's arrays; ``ConfigError`` naming a bad one."""
         if utt.lang != self.lang:
             raise ConfigError(f"the {self.kind} model is for lang {self.lang!r}, the utterance "
                               f"is {utt.lang!r}")
@@ -125,7 +126,7 @@ class TargetsModel(Model):
 
     def knots(self, utt: Utterance) -> np.ndarray:
         """Knot value per segment and parameter (S, P): trees where trained, else the table."""
-        idx = self._idx(utt)
+        idx = self.phone_indices(utt)
         vals = self.T[idx].copy()
         if self.tree_params and len(idx):
             start = np.array([s.start_ns for s in utt.segments])
@@ -138,7 +139,7 @@ class TargetsModel(Model):
         return vals
 
     def raw(self, utt, t_ns, fps):
-        idx = self._idx(utt)
+        idx = self.phone_indices(utt)
         vals = self.knots(utt)
         hold = hold_ns(fps)
         xs, ys = [0.0], [np.zeros(_P)]
@@ -208,13 +209,13 @@ class CMModel(Model):
         self.t_offset_rel = float(t_offset_rel)
 
     def segarrays(self, utt: Utterance) -> cmm.SegArrays:
-        idx = self._idx(utt)
+        idx = self.phone_indices(utt)
         start = np.array([s.start_ns for s in utt.segments], dtype=np.float64) / 1e9
         dur = np.array([s.dur_ns for s in utt.segments], dtype=np.float64) / 1e9
         return cmm.SegArrays.build(start, dur, idx, self.t_offset_rel)
 
     def raw(self, utt, t_ns, fps):
-        idx = self._idx(utt)
+        idx = self.phone_indices(utt)
         t_s = np.asarray(t_ns, dtype=np.float64) / 1e9
         if not len(idx):
             return np.zeros((t_s.shape[0], _P)), np.zeros(0)

@@ -236,55 +236,59 @@ def pruning_sequence(left, right, impurity, n_samples) -> np.ndarray:
     """Minimal cost-complexity pruning: the alpha at which each node becomes a leaf.
 
     Weakest-link pruning (Breiman et al. 1984) with R(t) = impurity · n_t / N:
-    repeatedly collapse the internal nodes of least g(t) = (R(t) − R(T_t)) /
-    (|leaves(T_t)| − 1). Leaves get −inf. A node is a leaf of the subtree for
-    alpha when it or an ancestor has a value ≤ alpha.
+    repeatedly collapse the internal node of least g(t) = (R(t) − R(T_t)) /
+    (|leaves(T_t)| − 1), updating only its ancestors (O(depth) per collapse).
+    Leaves get −inf; a node removed with an ancestor gets the ancestor's alpha.
+    A node is a leaf of the subtree for alpha when it or an ancestor has a
+    value ≤ alpha. Children must have larger indices than their parent (true
+    of scikit-learn's trees and of ``Tree``).
     """
+    left = np.asarray(left)
+    right = np.asarray(right)
     n = left.shape[0]
     R = impurity * n_samples / n_samples[0]
-    alive = np.ones(n, dtype=bool)
     is_leaf = left < 0
-    prune_at = np.where(is_leaf, -np.inf, np.inf)
-    parent = np.full(n, -1)
     inner = np.nonzero(~is_leaf)[0]
+    if np.any(left[inner] <= inner) or np.any(right[inner] <= inner):
+        raise ValueError("children must have larger node indices than their parent")
+    parent = np.full(n, -1)
     parent[left[inner]] = inner
     parent[right[inner]] = inner
-    order = np.argsort(np.array([_depth(parent, i) for i in range(n)]))[::-1]  # deepest first
-    current_leaf = is_leaf.copy()
-    alpha_prev = 0.0
-    while not current_leaf[0]:
-        # subtree risk and leaf counts, bottom-up over the current tree
-        r_sub = np.where(current_leaf, R, 0.0)
-        leaves = current_leaf.astype(np.float64)
-        for i in order:
-            if alive[i] and not current_leaf[i]:
-                r_sub[i] = r_sub[left[i]] + r_sub[right[i]]
-                leaves[i] = leaves[left[i]] + leaves[right[i]]
-        cand = alive & ~current_leaf
-        g = np.where(cand, (R - r_sub) / np.maximum(leaves - 1, 1e-12), np.inf)
-        gmin = g.min()
-        alpha_prev = max(alpha_prev, float(gmin))
-        for i in np.nonzero(cand & (g <= gmin + 1e-15))[0]:
-            if alive[i]:
-                prune_at[i] = alpha_prev
-                current_leaf[i] = True
-                stack = [left[i], right[i]]
-                while stack:  # the subtree below disappears
-                    j = stack.pop()
-                    alive[j] = False
-                    if left[j] >= 0 and prune_at[j] == np.inf:
-                        prune_at[j] = alpha_prev  # gone with its ancestor
-                    if left[j] >= 0:
-                        stack += [left[j], right[j]]
+    r_sub = np.where(is_leaf, R, 0.0)
+    leaves = is_leaf.astype(np.float64)
+    for i in inner[::-1]:  # children before parents
+        r_sub[i] = r_sub[left[i]] + r_sub[right[i]]
+        leaves[i] = leaves[left[i]] + leaves[right[i]]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = np.where(is_leaf, np.inf, (R - r_sub) / np.maximum(leaves - 1, 1e-300))
+    prune_at = np.where(is_leaf, -np.inf, np.inf)
+    collapsed = is_leaf.copy()
+    alpha = 0.0
+    while True:
+        i = int(np.argmin(g))
+        if not np.isfinite(g[i]):
+            break
+        alpha = max(alpha, float(g[i]))
+        prune_at[i] = alpha
+        stack = [left[i], right[i]]
+        while stack:  # the subtree below goes with it
+            j = stack.pop()
+            if not collapsed[j]:
+                collapsed[j] = True
+                prune_at[j] = alpha
+                g[j] = np.inf
+                stack += [left[j], right[j]]
+        d_leaves, d_r = leaves[i] - 1.0, R[i] - r_sub[i]
+        collapsed[i] = True
+        g[i] = np.inf
+        leaves[i], r_sub[i] = 1.0, R[i]
+        a = parent[i]
+        while a >= 0:
+            leaves[a] -= d_leaves
+            r_sub[a] += d_r
+            g[a] = (R[a] - r_sub[a]) / (leaves[a] - 1) if leaves[a] > 1 else np.inf
+            a = parent[a]
     return prune_at
-
-
-def _depth(parent: np.ndarray, i: int) -> int:
-    d = 0
-    while parent[i] >= 0:
-        i = parent[i]
-        d += 1
-    return d
 
 
 def predict_path(left, right, feature, threshold, value, prune_at, X, alphas) -> np.ndarray:
