@@ -141,8 +141,8 @@ def library_paths() -> tuple[str, str]:
     data = sorted(glob.glob("/usr/lib/*/espeak-ng-data") + glob.glob("/usr/share/espeak-ng-data"))
     if lib and data:
         return lib, data[0]
-    raise MissingExtraError("espeak-ng is not available: pip install espeakng-loader "
-                            "(or: apt-get install libespeak-ng1)")
+    raise MissingExtraError("espeak-ng is not available: pip install 'fapstream[speech]' "
+                            "(the espeakng-loader wheel), or apt-get install libespeak-ng1")
 
 
 @dataclass

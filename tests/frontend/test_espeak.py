@@ -128,3 +128,14 @@ def test_shifted_stop_start_lies_in_the_silent_closure(lang, word, stop):
     rms = lambda a: float(np.sqrt(np.mean(a ** 2)))
     assert len(closure) > 0.03 * rate
     assert rms(closure) < 0.15 * rms(vow)
+
+
+def test_without_the_wheel_the_system_library_or_a_pip_hint(monkeypatch):
+    import sys
+    monkeypatch.setitem(sys.modules, "espeakng_loader", None)  # import fails
+    try:
+        lib, data = espeak.library_paths()
+    except espeak.MissingExtraError as e:
+        assert "pip install 'fapstream[speech]'" in str(e) and "libespeak-ng1" in str(e)
+    else:  # a machine with Debian's package: its library and data
+        assert "espeak-ng" in lib and data.endswith("espeak-ng-data")
