@@ -42,8 +42,14 @@ MAPPING = textwrap.dedent("""\
     """)
 
 
-def build_foreign_face(path: Path) -> Path:
+def build_foreign_face(path: Path, joints: list[str] | None = None,
+                       shapes: list[str] | None = None) -> Path:
+    """A small UsdSkel face: a 25-point skin bound rigidly to the second joint,
+    one BlendShape per name in *shapes* (default ``SHAPES``)."""
     from pxr import Gf, Sdf, Usd, UsdGeom, UsdSkel, Vt
+
+    JOINTS_ = JOINTS if joints is None else joints
+    SHAPES_ = SHAPES if shapes is None else shapes
 
     stage = Usd.Stage.CreateNew(str(path))
     UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
@@ -51,13 +57,14 @@ def build_foreign_face(path: Path) -> Path:
     root = UsdSkel.Root.Define(stage, "/Face")
     stage.SetDefaultPrim(root.GetPrim())
     skel = UsdSkel.Skeleton.Define(stage, "/Face/Skel")
-    skel.CreateJointsAttr(JOINTS)
+    skel.CreateJointsAttr(JOINTS_)
     jaw_rest = Gf.Matrix4d().SetRotate(Gf.Rotation(Gf.Vec3d(1, 0, 0), JAW_REST_DEG))
     jaw_rest.SetTranslateOnly(Gf.Vec3d(0, -2, 3))
     head_rest = Gf.Matrix4d().SetTranslate(Gf.Vec3d(0, 10, 0))
-    rest = [Gf.Matrix4d(1), head_rest, jaw_rest]
+    rest = ([Gf.Matrix4d(1), head_rest, jaw_rest] + [Gf.Matrix4d(1)] * (len(JOINTS_) - 3))
     skel.CreateRestTransformsAttr(Vt.Matrix4dArray(rest))
-    world = [Gf.Matrix4d(1), head_rest, jaw_rest * head_rest]
+    world = ([Gf.Matrix4d(1), head_rest, jaw_rest * head_rest]
+             + [head_rest] * (len(JOINTS_) - 3))
     skel.CreateBindTransformsAttr(Vt.Matrix4dArray(world))
     mesh = UsdGeom.Mesh.Define(stage, "/Face/Skin")
     g = np.linspace(-1, 1, 5)
@@ -74,12 +81,12 @@ def build_foreign_face(path: Path) -> Path:
     binding.CreateJointWeightsPrimvar(True, 1).Set([1.0])
     binding.CreateGeomBindTransformAttr(Gf.Matrix4d(1))
     targets = []
-    for k, name in enumerate(SHAPES):
+    for k, name in enumerate(SHAPES_):
         bs = UsdSkel.BlendShape.Define(stage, f"/Face/Skin/{name}")
         bs.CreateOffsetsAttr(Vt.Vec3fArray([Gf.Vec3f(0, -0.1 * (k + 1), 0)] * 3))
         bs.CreatePointIndicesAttr(Vt.IntArray([0, 1, 2]))
         targets.append(bs.GetPath())
-    binding.CreateBlendShapesAttr(SHAPES)
+    binding.CreateBlendShapesAttr(SHAPES_)
     binding.CreateBlendShapeTargetsRel().SetTargets(targets)
     UsdSkel.BindingAPI.Apply(skel.GetPrim())
     stage.GetRootLayer().Save()

@@ -168,3 +168,32 @@ def test_driver_batch_equals_frame_by_frame(foreign_face, tmp_path):
     r1, t1 = w.driver.joint_values(FrameBatch.from_frames(frames))
     r2 = np.concatenate([w.driver.joint_values(FrameBatch.from_frames([f]))[0] for f in frames])
     np.testing.assert_array_equal(r1, r2)
+
+
+def test_the_shipped_example_mapping_drives_an_arkit_avatar(tmp_path):
+    """schemas/mappings/usd_face_example.toml on an ARKit-named avatar; joints
+    found by their last path element."""
+    from fapstream.mappings import ARKIT_SHAPES, fap_to_arkit, table_path
+    from fapstream.synth import synthesize
+
+    from .conftest import build_foreign_face
+
+    joints = ["Hips", "Hips/Head", "Hips/Head/Jaw", "Hips/Head/LeftEye", "Hips/Head/RightEye"]
+    shapes = list(ARKIT_SHAPES) + [f"viseme_{p}" for p in ("aa", "ih", "ou", "ee", "oh")]
+    face = build_foreign_face(tmp_path / "avatar.usda", joints, shapes)
+    anim = synthesize("Dobrý den", lang="cs")
+    out = tmp_path / "talk.usdc"
+    write_usd(out, anim.messages(), face=face, mapping=table_path("usd_face_example.toml"))
+    assert errors_of(validate(out)) == []
+    stage = Usd.Stage.Open(str(out))
+    a = UsdSkel.Animation(stage.GetPrimAtPath("/Face/FapAnimation"))
+    assert list(a.GetJointsAttr().Get()) == joints[1:]
+    names = list(a.GetBlendShapesAttr().Get())
+    jaw_col = names.index("jawOpen")
+    opened = 0
+    for tc, f in enumerate(anim.frames):
+        w = np.array(a.GetBlendShapeWeightsAttr().Get(tc))
+        assert w[jaw_col] == pytest.approx(fap_to_arkit(f)["jawOpen"], abs=1e-6)  # batch = one by one
+        assert np.all((w >= 0) & (w <= 1))
+        opened += w[jaw_col] > 0.05
+    assert opened > 5  # the jaw really moves during speech
