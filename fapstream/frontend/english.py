@@ -26,6 +26,12 @@ _C = "[bcdfghjklmnpqrstvwxz]"
 # (letters, phones, left, right); contexts are regexes like czech.WORD_RULES.
 # "" phones = silent. First match wins, so specific rules come first.
 LTS_RULES: tuple[tuple[str, str, str, str], ...] = (
+    # word endings first: -le (able), -ed (-t after voiceless, -id after t/d), -ive,
+    # final -ey/-a/-o, plural -s after a voiceless consonant
+    ("le", "AH L", f"{_C}$", "^s?$"), ("ed", "IH D", "[td]$", "^$"),
+    ("ed", "T", "(?:[pkfx]|ss|ch|sh)$", "^$"), ("ed", "D", f"{_C}$", "^$"),
+    ("i", "IH", f"{_C}$", "^ve$"), ("ey", "IY", f"{_C}$", "^$"), ("a", "AH", f"{_C}$", "^$"),
+    ("o", "OW", f"{_C}$", "^$"), ("s", "S", "[ptkf]$", "^$"),
     # silent final e after a consonant (make, hope), but not in "the"/"be" (too short)
     ("e", "", f"{_V}{_C}+$", "^s?$"),
     ("tch", "CH", "", ""), ("tion", "SH AH N", "", ""), ("sion", "ZH AH N", f"{_V}$", ""),
