@@ -56,8 +56,9 @@ def test_letter_to_sound_quality_against_cmudict():
     """LTS alone on 300 dictionary words (seeded): a fallback, but a measured one.
 
     On 2,000 words (seed 0) it gets 25.8 % of the words exactly and a 23.3 %
-    phone error rate (docs/frontend.md); 30 % here leaves room for rule edits,
-    while losing a rule family (vowel digraphs, magic e) goes above it.
+    phone error rate (docs/frontend.md); on this sample 25.6 %. The 30 % floor
+    leaves room for rule edits; dropping the vowel-digraph rules measures 31.5 %
+    here and fails it.
     """
     import random
 
