@@ -113,24 +113,33 @@ WORD_RULES: tuple[tuple[str, str, str, str, str], ...] = (
 # Loanword patterns in which d, t, n stay hard before i/í/ě: Czech reads most
 # Latin/Greek/international words with hard di, ti, ni (aktivní, diskuse,
 # technika) and native ones soft (ticho, dílo, nic). Regexes over the lower-case
-# word; the d/t/n a match starts with is hard (lookbehinds give left context). Chosen from counts of the MFA
-# dictionary (docs/frontend.md), each one hard in >= 70 % of the words it hits;
-# native suffixes like -tivý (poctivý) and -nický (hornický) are left soft.
+# word; the d/t/n a match starts with is hard (lookbehinds give left context).
+# Chosen from hard/soft counts of the commonest d/t/n+i contexts in the MFA
+# dictionary (words outside its evaluation sample), keeping only contexts
+# where hard readings dominate; native suffixes like -tivý (poctivý), -tisk-
+# and -nický (hornický) stay soft, and štika keeps its ť.
 HARD_DTN_PATTERNS: tuple[str, ...] = (
+    # -ti-: -tika/-tický, -tiv-, -tismus/-tista, -tiz-, -tion, -tie/-tii (partie)
     r"tick", r"(?<!š)tik", r"tiv[niuaoy]", r"tiv$", r"tism", r"tist", r"titu", r"tifi",
-    r"tiz[oau]", r"tic[ik]", r"tičt", r"tií", r"(?<=p)tim", r"ting", r"tion", r"tie$", r"tii", r"tiér", r"(?<=tech)ni", r"niko",
-    r"(?<=niko)tin", r"dis", r"dia", r"dio", r"dip", r"dir", r"dif", r"dig", r"dikt",
-    r"dik[aceo]", r"dick", r"die", r"dii", r"dium", r"dita", r"(?<=me)di", r"(?<=au)di",
-    r"(?<=ra)di", r"(?<=stu)di", r"(?<=kan)di", r"nist", r"nism", r"niz[oau]", r"nie$",
-    r"nii", r"(?<=^u)ni", r"(?<=^mi)ni", r"(?<=ge)ni", r"(?<=iro)ni", r"(?<=harmo)ni",
-    r"(?<=mecha)ni", r"(?<=orga)ni", r"(?<=^an)ti", r"(?<=mul)ti", r"(?<=aka)de",
+    r"tiz[oau]", r"tic[ik]", r"tičt", r"tií", r"(?<=p)tim", r"ting", r"tion", r"tie$",
+    r"tii", r"tiér", r"(?<=^an)ti", r"(?<=mul)ti", r"(?<=niko)tin",
+    # -di-: dis-, dia-, -dio, dip-, dir-, dikt-, -die/-dii, -dium, medi-, audi-, radi-, studi-
+    r"dis", r"dia", r"dio", r"dip", r"dir", r"dif", r"dig", r"dikt", r"dik[aceo]", r"dick",
+    r"die", r"dii", r"dium", r"dita", r"(?<=me)di", r"(?<=au)di", r"(?<=ra)di",
+    r"(?<=stu)di", r"(?<=kan)di",
+    # -ni-: -nista/-nismus, -niz-, -nie/-nii, uni-, mini-, techni-, geni-, -harmoni-, ...
+    r"nist", r"nism", r"niz[oau]", r"nie$", r"nii", r"niko", r"(?<=^u)ni", r"(?<=^mi)ni",
+    r"(?<=tech)ni", r"(?<=ge)ni", r"(?<=iro)ni", r"(?<=harmo)ni", r"(?<=mecha)ni",
+    r"(?<=orga)ni",
+    # -dě-/-tě-/-ně- in loans is rare; akademie is the common one
+    r"(?<=aka)de",
 )
 
 # Prefixes that end in a vowel; before a vowel-initial stem the boundary gets a
 # glottal stop (na-učit -> n a ? u C i t), which also keeps the vowels apart
-# (no diphthong au/ou/eu across it). Consonant-final prefixes (od-, nad-, pod-,
-# ob-, roz-) are left out: od+e, ob+e ... are mostly *not* boundaries (obec,
-# obor, podaný, rozum), and where they are, speakers vary.
+# (no diphthong au/ou/eu across it). Consonant-final prefixes are mostly *not*
+# boundaries before a vowel (obec, obor, podaný, rozum, odejít = ode-jít), so
+# only the safe cases of CONSONANT_PREFIXES below are used.
 GLOTTAL_PREFIXES: tuple[str, ...] = (
     "spolu", "proti", "mimo", "pře", "při", "pro", "na", "po", "za", "do", "ne", "vy", "vý",
 )
