@@ -8,7 +8,9 @@ gives the shipped knowledge-set default (DESIGN §5.5):
   joined by monotone cubic Hermite interpolation;
 * ``cm``: Cohen–Massaro with the same targets, α = 1 and θ← = θ→ = 2 / the
   phone's typical duration (dominance falls to 1/e half a typical segment
-  away), c = 1, τ measured from the segment start (``t_offset_rel = −0.5``).
+  away), c = 1, τ measured from the segment start (``t_offset_rel = −0.5``);
+  C¹ clamps (30 ms smoothstep ramps) blend p b m to their closure target, f v
+  to their tuck target and fade the face to neutral in a ``$``.
 
 Both then pass ``fapstream.coart.invariants.enforce`` (DESIGN §5.3). Trained
 files (``fapstream train``) hold per-phone values for the parameters they were
@@ -41,7 +43,7 @@ from ..utterance import Utterance
 from . import cm as cmm
 from . import targets as tg
 from .hermite import pchip
-from .invariants import hold_ns
+from .invariants import hold_ns, neutral_window
 from .selection import Forest, Tree, feature_names, features
 
 __all__ = ["KINDS", "FORMAT", "VERSION", "Model", "TargetsModel", "CMModel", "load_model",
@@ -238,6 +240,25 @@ class CMModel(Model):
             s = np.clip(1.0 - d, 0.0, 1.0)
             w = s * s * (3 - 2 * s)
             z[lo:hi, col] = (1 - w) * z[lo:hi, col] + w * self.T[idx[k], col]
+        # a "$" fades the whole face to neutral: C¹ ramps from its neutral part out to its
+        # edges (at least 30 ms), so the §5.3 neutral bound meets the trajectory smoothly
+        n_seg = len(utt.segments)
+        for k, seg_ in enumerate(utt.segments):
+            if self.rules[idx[k]] != "neutral":
+                continue
+            lo_ns, hi_ns = neutral_window(seg_.start_ns, seg_.dur_ns, fps)
+            w = np.zeros_like(t_s)
+            inside = (t_s * 1e9 >= (lo_ns if k else -np.inf)) & (t_s * 1e9 <= (hi_ns if k < n_seg - 1 else np.inf))
+            w[inside] = 1.0
+            if k:
+                r = max(lo_ns - seg_.start_ns, self.RAMP_NS) / 1e9
+                d = np.clip((lo_ns / 1e9 - t_s) / r, 0.0, 1.0)
+                w = np.maximum(w, np.where(t_s * 1e9 < lo_ns, 1 - d * d * (3 - 2 * d), 0.0))
+            if k < n_seg - 1:
+                r = max(seg_.end_ns - hi_ns, self.RAMP_NS) / 1e9
+                d = np.clip((t_s - hi_ns / 1e9) / r, 0.0, 1.0)
+                w = np.maximum(w, np.where(t_s * 1e9 > hi_ns, 1 - d * d * (3 - 2 * d), 0.0))
+            z *= (1.0 - w)[:, None]
         return z, self.T[idx, _PIDX["lower_lip_tuck"]]
 
     def table(self):
