@@ -124,3 +124,14 @@ def random_frames(n: int, *, seed: int = 0, fps: float = 25.0, pts0_ns: int = 5_
         out.append(make_frame(stream="default", utt=0, seq=i, t_ns=t_ns, pts_ns=pts0_ns + t_ns,
                               wall_ns=0, fap=vals, viseme=vis))
     return out
+
+
+@pytest.fixture(scope="module")
+def foreign_face_files(tmp_path_factory) -> tuple[Path, Path]:
+    """The same face and mapping, once per module (for Hypothesis tests)."""
+    d = tmp_path_factory.mktemp("foreign")
+    (d / "theirs").mkdir()
+    face = build_foreign_face(d / "theirs" / "face.usda")
+    mapping = d / "face_mapping.toml"
+    mapping.write_text(MAPPING)
+    return face, mapping

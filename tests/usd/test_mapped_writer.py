@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 
 from fapstream.adapters.usd import errors_of, load_face_mapping, validate, write_usd
 from fapstream.adapters.usd.drivers import FrameBatch
@@ -197,3 +198,49 @@ def test_the_shipped_example_mapping_drives_an_arkit_avatar(tmp_path):
         assert np.all((w >= 0) & (w <= 1))
         opened += w[jaw_col] > 0.05
     assert opened > 5  # the jaw really moves during speech
+
+
+def test_oculus_source_is_the_share_of_the_viseme_in_the_blend(foreign_face, tmp_path):
+    from fapstream.wire import make_frame
+
+    face, mapping = foreign_face
+    m = tmp_path / "oc.toml"
+    m.write_text(mapping.read_text().replace('V_aa = "vrm:aa"', 'V_aa = "oculus:PP"'))
+    fr = [make_frame(stream="default", utt=0, seq=i, t_ns=i * 40_000_000, pts_ns=i * 40_000_000,
+                     wall_ns=0, fap={}, viseme=vis)
+          for i, vis in enumerate([(1, 10, 63), (1, 10, 21), (10, 1, 21), (10, 12, 30)])]
+    fr.append(make_frame(stream="default", utt=0, seq=4, t_ns=160_000_000, pts_ns=160_000_000,
+                         wall_ns=0, fap={}))  # viseme not valid: 0
+    write_usd(tmp_path / "oc.usda", [hello()] + fr, face=face, mapping=m)
+    stage = Usd.Stage.Open(str(tmp_path / "oc.usda"))
+    attr = UsdSkel.Animation(stage.GetPrimAtPath("/Face/FapAnimation")).GetBlendShapeWeightsAttr()
+    got = [float(attr.Get(t)[2]) for t in range(5)]
+    assert got == pytest.approx([1.0, 21 / 63, 42 / 63, 0.0, 0.0])
+
+
+@settings(max_examples=15, deadline=None)
+@given(st.lists(st.dictionaries(st.sampled_from([3, 14, 48, 49, 50, 59, 12, 5]),
+                                st.integers(-5000, 5000), max_size=8), min_size=1, max_size=6),
+       st.sampled_from([".usda", ".usdc"]))
+def test_write_read_round_trip(tmp_path_factory, foreign_face_files, rows, suffix):
+    """Whatever the frames, the file holds exactly the driver's float32 values."""
+    from fapstream.adapters.usd.consumer import resolve_face
+    from fapstream.adapters.usd.writer import AnimationWriter
+    from fapstream.wire import make_frame
+
+    face, mapping = foreign_face_files
+    frames = [make_frame(stream="default", utt=0, seq=i, t_ns=i * 40_000_000, pts_ns=i * 40_000_000,
+                         wall_ns=0, fap={k: (abs(v) if k in (3, 14) else v) for k, v in row.items()})
+              for i, row in enumerate(rows)]
+    out = tmp_path_factory.mktemp("rt") / f"rt{suffix}"
+    write_usd(out, [hello()] + frames, face=face, mapping=mapping)
+    drv = AnimationWriter(out.with_name("scratch" + suffix), resolve_face(face, mapping), 25.0).driver
+    batch = FrameBatch.from_frames(frames)
+    w, (r, t) = drv.weights(batch), drv.joint_values(batch)
+    stage = Usd.Stage.Open(str(out))
+    a = UsdSkel.Animation(stage.GetPrimAtPath("/Face/FapAnimation"))
+    for i in range(len(frames)):
+        np.testing.assert_array_equal(np.array(a.GetBlendShapeWeightsAttr().Get(i), np.float32), w[i])
+        np.testing.assert_array_equal(np.array([list(q.GetImaginary()) + [q.GetReal()]
+                                                for q in a.GetRotationsAttr().Get(i)], np.float32), r[i])
+        np.testing.assert_array_equal(np.array(a.GetTranslationsAttr().Get(i), np.float32), t[i])

@@ -251,3 +251,32 @@ def test_cli_live_stream_until_end(tmp_path, port):
     anim = UsdSkel.Animation(stage.GetPrimAtPath("/Face/FapAnimation"))
     n_frames = sum(1 for m in messages if type(m).__name__ == "Frame")
     assert len(anim.GetBlendShapeWeightsAttr().GetTimeSamples()) == n_frames
+
+
+def test_jaw_vectorised_equals_asking_the_rig_frame_by_frame(rig_face):
+    """The vectorised jaw and the per-frame fallback (used if the rig's jaw
+    model ever changes) give the same pose; init chose the vectorised one."""
+    assert rig_face._jaw_vectorised
+    v = np.zeros((5, 68))
+    v[:, 2] = (0, 3, 250, 600, 1000)
+    v[:, 13] = (0, 10, -30, 80, 200)
+    v[:, 14] = (5, 0, 40, -60, 0)
+    q1, t1 = rig_face.jaw_pose(v)
+    rig_face._jaw_vectorised = False
+    try:
+        q2, t2 = rig_face.jaw_pose(v)
+    finally:
+        rig_face._jaw_vectorised = True
+    same_sign = np.sign(q1[:, 3:4]) * np.sign(q2[:, 3:4])
+    np.testing.assert_allclose(q1, q2 * same_sign, atol=1e-12)
+    np.testing.assert_allclose(t1, t2, atol=1e-12)
+
+
+def test_a_face_folder_works_like_the_default(tmp_path):
+    from fapstream.renderers.spline_rig import face as face_mod
+
+    folder = face_mod.__file__.rsplit("/", 1)[0] + "/data/default_face"
+    res = write_usd(tmp_path / "folder.usda", [hello(), make_frame(
+        stream="default", utt=0, seq=0, t_ns=0, pts_ns=0, wall_ns=0, fap={3: 300, 53: 80})],
+        face=folder)
+    assert res.frames == 1 and errors_of(validate(tmp_path / "folder.usda")) == []
