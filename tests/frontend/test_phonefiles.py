@@ -170,3 +170,10 @@ def test_detection_by_content(tmp_path):
     with pytest.raises(FileFormatError, match="cannot tell the format"):
         (tmp_path / "x.bin").write_text("hello\n")
         pf.detect_format(tmp_path / "x.bin")
+
+
+def test_textgrid_in_utf16_as_praat_saves_non_ascii_text(tmp_path):
+    # Praat writes UTF-16 (with a byte-order mark) when a label is not ASCII
+    p = tmp_path / "praat16.TextGrid"
+    p.write_bytes((DATA / "mfa_long.TextGrid").read_text(encoding="utf-8").encode("utf-16"))
+    assert str(pf.read(p)) == "$ d o b r I D e n $"
