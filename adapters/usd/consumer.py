@@ -4,7 +4,8 @@ It follows the Consumer protocol (``open(hello)``, ``apply(frame)``,
 ``on_event(event)``, ``close()``): the stage is created when the ``Hello``
 arrives (its ``fps`` becomes ``timeCodesPerSecond``), every frame becomes a
 time sample, and the file is saved every ``save_every_s`` seconds of the
-injected clock and at ``close()`` — crash-safe, because each save replaces the
+injected clock (checked on every frame and every event, heartbeats included,
+when something new is pending) and at ``close()`` — crash-safe, because each save replaces the
 file atomically. A ``Lost`` event (the producer fell silent) adds a rest-pose
 sample one frame after the last one, so the face relaxes as it would live.
 """
@@ -102,15 +103,23 @@ class UsdConsumer:
             raise ConfigError("UsdConsumer.apply before open(hello): the fps is not known yet")
         self.writer.add(frame)
         self.frames += 1
-        if self._save_every_ns is not None:
-            now = self._clock()
-            if now - self._last_save_ns >= self._save_every_ns:
+        self._maybe_save()
+
+    def _maybe_save(self) -> None:
+        if self._save_every_ns is None or self.writer is None:
+            return
+        now = self._clock()
+        if now - self._last_save_ns >= self._save_every_ns:
+            if self.writer.pending:
                 self.writer.save()
-                self._last_save_ns = now
+            self._last_save_ns = now
 
     def on_event(self, event: Any) -> None:
         if self.writer is None:
             return
+        # Events keep arriving while the producer is idle (heartbeats every
+        # 250 ms), so the last frames of an utterance reach the disk on time.
+        self._maybe_save()
         if isinstance(event, Lost):
             if self.writer.last_tc is not None:
                 self.writer.add_rest(self.writer.last_tc + 1)

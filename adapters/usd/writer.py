@@ -193,6 +193,11 @@ class AnimationWriter:
         self.samples = 0
         self.saves = 0
 
+    @property
+    def pending(self) -> int:
+        """Frames buffered since the last flush."""
+        return len(self._pending)
+
     def time_code(self, pts_ns: int) -> int:
         """Time code of a presentation time (the first frame's is 0)."""
         if self._pts0 is None:

@@ -148,3 +148,24 @@ def test_validation_of_unreadable_files(tmp_path):
         validate(bad)
     with pytest.raises(FileFormatError, match="nothere.usdc: no such file"):
         validate(tmp_path / "nothere.usdc")
+
+
+def test_idle_heartbeats_still_save_the_last_frames(foreign_face, tmp_path):
+    from fapstream.wire import Heartbeat
+
+    face, mapping = foreign_face
+    out = tmp_path / "idle.usdc"
+    clock = ManualClock(100_000_000)
+    c = UsdConsumer(out, face=face, mapping=mapping, save_every_s=1.0, clock=clock)
+    c.open(hello())
+    for f in random_frames(3, seed=2):
+        c.apply(f)
+    assert not out.exists()
+    saves = c.writer.saves
+    for _ in range(10):  # 1 s of heartbeats, no frames
+        c.on_event(Heartbeat(v=1, stream="default", pts_ns=0, wall_ns=0))
+    assert samples_on_disk(out) == [0, 1, 2]
+    for _ in range(30):  # nothing new: no more saves
+        c.on_event(Heartbeat(v=1, stream="default", pts_ns=0, wall_ns=0))
+    assert c.writer.saves == saves + 1
+    c.close()
