@@ -44,7 +44,7 @@ from .face import Face  # noqa: E402
 pyrender = require("pyrender", "render")
 from OpenGL import GL as _GL  # noqa: E402
 
-__all__ = ["RigRenderer", "FaceScene", "VIEWS", "parse_size"]
+__all__ = ["RigRenderer", "FaceScene", "VIEWS", "parse_size", "release_renderer"]
 
 log = logging.getLogger(__name__)
 
@@ -70,6 +70,36 @@ def _storage_multisample(target, samples, fmt, width, height):
 
 
 pyrender.renderer.glRenderbufferStorageMultisample = _storage_multisample
+
+# One OffscreenRenderer per process, shared by every FaceScene: pyrender's EGL
+# platform calls eglTerminate when a renderer is deleted, which kills the
+# contexts of all other renderers on the display.
+_SHARED: dict[str, Any] = {"renderer": None, "msaa": None}
+
+
+def _renderer(width: int, height: int, msaa: int):
+    r = _SHARED["renderer"]
+    if r is None:
+        _MSAA_SAMPLES[0] = msaa
+        r = pyrender.OffscreenRenderer(width, height)
+        _SHARED["renderer"], _SHARED["msaa"] = r, msaa
+        import atexit
+        atexit.register(release_renderer)
+        return r
+    r.viewport_width, r.viewport_height = width, height
+    if _SHARED["msaa"] != msaa:
+        _MSAA_SAMPLES[0] = msaa
+        r._renderer._main_fb_dims = (None, None)  # rebuild the framebuffer with the new sample count
+        _SHARED["msaa"] = msaa
+    return r
+
+
+def release_renderer() -> None:
+    """Delete the shared offscreen renderer (done at exit; the next render makes a new one)."""
+    r = _SHARED["renderer"]
+    _SHARED["renderer"] = None
+    if r is not None:
+        r.delete()
 
 
 def parse_size(text: str) -> tuple[int, int]:
@@ -139,8 +169,6 @@ class FaceScene:
         fill = self.camera_pose.copy()
         fill[:3, :3] = fill[:3, :3] @ _rot_y(np.radians(40)) @ _rot_x(np.radians(10))
         self.scene.add(pyrender.DirectionalLight(color=np.array([0.9, 0.95, 1.0]), intensity=1.1), pose=fill)
-        _MSAA_SAMPLES[0] = msaa
-        self.renderer = pyrender.OffscreenRenderer(self.width, self.height)
         self.msaa = msaa
         self.frames_rendered = 0
 
@@ -194,14 +222,17 @@ class FaceScene:
         fap = np.zeros(N_FAPS) if fap_values is None else fap_values
         self.update(self.rig.deform(fap))
         flags = pyrender.RenderFlags.NONE if self.lit else pyrender.RenderFlags.FLAT
-        color, _ = self.renderer.render(self.scene, flags=flags)
+        r = _renderer(self.width, self.height, self.msaa)
+        color, _ = r.render(self.scene, flags=flags)
         self.frames_rendered += 1
         return color
 
     def close(self) -> None:
-        if self.renderer is not None:
-            self.renderer.delete()
-            self.renderer = None
+        """Drop this scene's meshes (the shared GL renderer stays for the next scene)."""
+        for node in self._nodes.values():
+            self.scene.remove_node(node)
+        self._nodes.clear()
+        self._last.clear()
 
 
 def _rot_x(a):
