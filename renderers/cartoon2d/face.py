@@ -649,8 +649,11 @@ class CartoonFace:
         h, w = self.shape
         pos = self.vertex_positions(f)
         head = f[47:50]
+        self._contact_now = self._neutral_inner
         if np.any(head != 0):
             pos = self._head(pos, head)
+            self._contact_now = self._head(self._neutral_inner, head,
+                                           self._head_vw[self._contours["inner_upper"]])
         V = self.vertices
         moved = np.max(np.abs(pos - V), axis=1) > static_eps_px
         tri_moving = moved[self.triangles].any(axis=1) if static_eps_px >= 0 else \
@@ -718,8 +721,10 @@ class CartoonFace:
         u = np.clip((x - xcr) / max(xcl - xcr, 1e-6), 0.0, 1.0)
         d = y - yu
         e = yl - y
-        # static contact line (skull) in output coordinates, by relative position u
-        nc = self._neutral_inner
+        # static contact line (skull) in output coordinates (head rotation applied),
+        # by relative position u
+        nc0 = self._neutral_inner
+        nc = self._contact_now
         xn = nc[0, 0] + u * (nc[-1, 0] - nc[0, 0])
         yn = np.interp(xn, nc[:, 0], nc[:, 1])
         jaw_dy = f[2] * self.fapu["MNS"] * self._jaw_weight(u)
@@ -747,24 +752,33 @@ class CartoonFace:
             out = (col + 0.5).astype(np.uint8)
             return out
         out = (col + 0.5).astype(np.uint8)
-        # the picture's own interior: upper half rides on the upper lip, lower half on the lower
+        # the picture's own interior (its teeth) is fixed to the skull: it stays where
+        # the picture has it, relative to the contact line; the lips cover or reveal
+        # it. Above it (an upper lip raised further) its top row continues; below it
+        # (a jaw opened further) the drawn interior and tongue show.
         m = self.annotation.mouth
         pu, pl = m["inner_upper"], m["inner_lower"]
         x0 = pu[0, 0] + u * (pu[-1, 0] - pu[0, 0])
         yu0 = np.interp(x0, pu[:, 0], pu[:, 1])
         yl0 = np.interp(x0, pl[:, 0], pl[:, 1])
-        half = 0.5 * (yl0 - yu0) + 0.5
-        use_up = (d <= e) & (d < half)
-        use_lo = (d > e) & (e < half)
-        if np.any(use_up):
-            out[use_up] = sample_bilinear(self.image, x0[use_up], yu0[use_up] + d[use_up])
-        if np.any(use_lo):
-            out[use_lo] = sample_bilinear(self.image, x0[use_lo], yl0[use_lo] - e[use_lo])
+        xn0 = nc0[0, 0] + u * (nc0[-1, 0] - nc0[0, 0])
+        y_pic = np.interp(xn0, nc0[:, 0], nc0[:, 1]) + (y - yn)
+        inside = y_pic <= yl0
+        y_pic = np.where(y_pic < yu0, np.minimum(yu0 + 1.0, yl0), y_pic)
+        if np.any(inside):
+            out[inside] = sample_bilinear(self.image, x0[inside], y_pic[inside])
+        # a soft 1.5 px edge from the picture's interior into the drawn one
+        fade = ~inside & (y_pic < yl0 + 1.5)
+        if np.any(fade):
+            k = ((y_pic[fade] - yl0[fade]) / 1.5)[:, None]
+            edge_col = sample_bilinear(self.image, x0[fade], yl0[fade]).astype(np.float32)
+            out[fade] = (edge_col * (1 - k) + out[fade].astype(np.float32) * k + 0.5).astype(np.uint8)
         return out
 
-    def _head(self, pos: np.ndarray, head: np.ndarray) -> np.ndarray:
+    def _head(self, pos: np.ndarray, head: np.ndarray, weights: np.ndarray | None = None) -> np.ndarray:
         """Head pitch/yaw/roll (AU) as a 2D similarity about the neck, applied to the
-        mesh vertices with the head weight (1 on the head, 0 at the picture's edge)."""
+        mesh vertices (*pos*, all of them unless *weights* are given) with the head
+        weight (1 on the head, 0 at the picture's edge)."""
         pitch, yaw, roll = (float(v) * self.fapu["AU"] for v in head)
         # roll to the face's right tilts the top toward the viewer's left:
         # counter-clockwise on screen, i.e. a negative angle with y down.
@@ -773,7 +787,8 @@ class CartoonFace:
                           self._head_radius * math.sin(pitch)])  # pitch down: the face moves down
         d = pos - self._pivot
         rot = np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], axis=1) + self._pivot + shift
-        return pos + self._head_vw[:, None] * (rot - pos)
+        wgt = self._head_vw if weights is None else weights
+        return pos + wgt[:, None] * (rot - pos)
 
 
 def _signed_area(t: np.ndarray) -> np.ndarray:
