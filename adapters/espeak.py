@@ -37,7 +37,7 @@ from typing import Mapping
 import numpy as np
 
 from fapstream.errors import FapStreamError, MissingExtraError
-from fapstream.frontend.durations import check_rate
+from fapstream.frontend.durations import LONG_PAUSE_NS, check_rate
 from fapstream.phones import info
 from fapstream.utterance import AudioClip, Segment, Utterance
 
@@ -237,7 +237,7 @@ def synthesize(text: str, lang: str = "cs", rate: float = 1.0) -> Utterance:
 
     The utterance starts and ends with ``$`` (the silence espeak leaves at the
     edges, at least 1 ns each so the edges are explicit); espeak's pauses
-    become ``#``; a phoneme espeak splits into two of ours (English ``A@`` =
+    become ``#``, or ``$`` from ``LONG_PAUSE_NS`` on (between sentences); a phoneme espeak splits into two of ours (English ``A@`` =
     ``AA R``) shares its time equally.
     """
     evs, audio = events(text, lang, rate)
@@ -255,7 +255,6 @@ def synthesize(text: str, lang: str = "cs", rate: float = 1.0) -> Utterance:
         if phones == ["#"] and starts and starts[-1][0] == ["#"]:
             continue
         starts.append((phones, t_ns))
-    segments: list[Segment] = []
     first = starts[0][1] if starts else end_ns
     if starts and starts[0][0] == ["#"]:
         starts = starts[1:]  # leading silence is the opening $
@@ -273,8 +272,11 @@ def synthesize(text: str, lang: str = "cs", rate: float = 1.0) -> Utterance:
             b = t_end if j == len(phones) - 1 else a + share
             timeline.append((ph, a, b))
     _shift_stop_closures(lang, timeline)
+    # a pause between sentences is long: "$" as in the rule front end and the readers
+    timeline = [("$" if ph == "#" and b - a >= LONG_PAUSE_NS else ph, a, b)
+                for ph, a, b in timeline]
     edge = max(1, timeline[0][1]) if timeline else max(1, end_ns)
-    segments.append(Segment(phone="$", start_ns=0, dur_ns=edge))
+    segments = [Segment(phone="$", start_ns=0, dur_ns=edge)]
     for ph, a, b in timeline:
         a = max(a, segments[-1].end_ns)
         segments.append(Segment(phone=ph, start_ns=a, dur_ns=max(0, b - a)))

@@ -40,7 +40,8 @@ from pathlib import Path
 from typing import Callable, Iterable, Mapping
 
 from fapstream.errors import FileFormatError
-from fapstream.phones import MOCHA_TO_ARPABET, PHONES, inventory
+from fapstream.frontend.durations import LONG_PAUSE_NS
+from fapstream.phones import MOCHA_TO_ARPABET, PHONES
 from fapstream.utterance import Segment, Utterance
 
 __all__ = ["read", "read_textgrid", "read_htk", "read_mocha", "read_pho", "read_polly",
@@ -48,8 +49,6 @@ __all__ = ["read", "read_textgrid", "read_htk", "read_mocha", "read_pho", "read_
            "CS_SAMPA", "EN_SAMPA", "POLLY_VISEMES", "azure_table"]
 
 FORMATS = ("textgrid", "htk", "mocha", "pho", "polly", "azure")
-# An inner silence at least this long is a long pause "$" (sentence break), else "#".
-LONG_PAUSE_NS = 300_000_000
 # A Polly/Azure stream gives only onsets: the last mark lasts this long.
 LAST_MARK_NS = 100_000_000
 

@@ -30,7 +30,7 @@ from typing import Mapping, Sequence
 from ..phones import PAUSES, info
 from ..utterance import Segment
 
-__all__ = ["DURATIONS_MS", "PAUSE_MS", "PHRASE_FINAL_LENGTHENING", "MIN_RATE", "MAX_RATE",
+__all__ = ["DURATIONS_MS", "PAUSE_MS", "LONG_PAUSE_NS", "PHRASE_FINAL_LENGTHENING", "MIN_RATE", "MAX_RATE",
            "check_rate", "timed"]
 
 MIN_RATE, MAX_RATE = 0.5, 2.0
@@ -42,6 +42,9 @@ PHRASE_FINAL_LENGTHENING = 1.3
 # Pauses and breath, ms at rate 1.0 (the same in every language). "$" at the
 # utterance edges gives the face time to leave and reach the neutral pose.
 PAUSE_MS: Mapping[str, int] = {"$": 250, "#": 120, "=": 300}
+# Timings from elsewhere (espeak, phone files) have silences of any length: one
+# of at least this length inside an utterance is a long pause "$", else "#".
+LONG_PAUSE_NS = 300_000_000
 
 _CZECH_MS: Mapping[str, int] = {
     # vowels: short / long (~1.7x); diphthongs count as long

@@ -139,3 +139,9 @@ def test_without_the_wheel_the_system_library_or_a_pip_hint(monkeypatch):
         assert "pip install 'fapstream[speech]'" in str(e) and "libespeak-ng1" in str(e)
     else:  # a machine with Debian's package: its library and data
         assert "espeak-ng" in lib and data.endswith("espeak-ng-data")
+
+
+def test_sentence_breaks_are_long_pauses_commas_short():
+    u = espeak.synthesize("Dobrý den. Jak se máš? Dobře, díky.", lang="cs")
+    inner = [s.phone for s in u.segments[1:-1] if s.phone in PAUSES]
+    assert inner == ["$", "$", "#"]
