@@ -581,9 +581,13 @@ def _nearest(V, p, mask=None):
     return int(np.argmin(d))
 
 
-def build() -> DefaultFace:
-    """Generate the default face (arrays and manifest). Deterministic."""
-    V, F, info = _build_skin()
+def build(n_rows: int = 104, n_cols: int = 96) -> DefaultFace:
+    """Generate the default face (arrays and manifest). Deterministic.
+
+    ``n_rows`` x ``n_cols`` is the skin grid (the shipped face: 104 x 96, ~10k
+    vertices); other sizes give the same head at another density (benchmarks).
+    """
+    V, F, info = _build_skin(n_rows, n_cols)
     colors, hair = _skin_colors(V, info)
     idx, r_m, r_e = info["idx"], info["r_m"], info["r_e"]
     mouth_cols, eye_cols = info["mouth_cols"], info["eye_cols"]

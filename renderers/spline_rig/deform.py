@@ -68,9 +68,17 @@ class VertexNormals:
         self.F0, self.F1, self.F2 = F[:, 0].copy(), F[:, 1].copy(), F[:, 2].copy()
 
     def __call__(self, V: np.ndarray) -> np.ndarray:
-        V = np.asarray(V, np.float32)
-        a = V[self.F0]
-        fn = np.cross(V[self.F1] - a, V[self.F2] - a)
+        # per-component 1-D gathers and a hand-written cross product: ~2x faster than
+        # V[F] (n, 3) gathers + np.cross at 20k vertices
+        x, y, z = np.ascontiguousarray(np.asarray(V, np.float32).T)
+        F0, F1, F2 = self.F0, self.F1, self.F2
+        ax, ay, az = x[F0], y[F0], z[F0]
+        ux, uy, uz = x[F1] - ax, y[F1] - ay, z[F1] - az
+        wx, wy, wz = x[F2] - ax, y[F2] - ay, z[F2] - az
+        fn = np.empty((len(F0), 3), np.float32)
+        np.subtract(uy * wz, uz * wy, out=fn[:, 0])
+        np.subtract(uz * wx, ux * wz, out=fn[:, 1])
+        np.subtract(ux * wy, uy * wx, out=fn[:, 2])
         vn = self.A @ fn
         norm = np.sqrt(np.einsum("ij,ij->i", vn, vn))
         vn /= np.maximum(norm, 1e-20)[:, None]

@@ -1,0 +1,123 @@
+"""Spline-rig benchmark: deformation ms/frame at ~2k, 20k and 100k vertices (vs. the
+memory-bandwidth bound), normals separately, and render fps of the default face.
+
+The kernel is ``V + W @ dS`` (W baked at bind time, CSR float32). Its bound is
+bytes touched / measured copy bandwidth of this machine (numpy copy of a large
+array, read + write), with bytes = 8 per nonzero (value + column index) + 52 per
+vertex (row pointer 4, V read 12, the W @ dS temporary written and read 24,
+output 12) - the accounting of shared/reference/baselines.md §4. The faces
+are the default head generated at four grid densities (~2k, 10k, 20k, 100k
+skin vertices), so the zone structure is the real one. Medians of repeats; run: python benchmarks/rig.py
+"""
+from __future__ import annotations
+
+import os
+import statistics
+import sys
+import time
+
+os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+
+import numpy as np
+
+
+def median_ms(fn, repeat=7, number=50):
+    fn()
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        for _ in range(number):
+            fn()
+        times.append((time.perf_counter() - t) / number * 1e3)
+    return statistics.median(times)
+
+
+def copy_bandwidth_gbs():
+    a = np.ones(64 * 1024 * 1024 // 8)
+    b = np.empty_like(a)
+    ms = median_ms(lambda: np.copyto(b, a), repeat=7, number=10)
+    return 2 * a.nbytes / (ms / 1e3) / 1e9
+
+
+def face_at(n_rows, n_cols):
+    """The default head generated at another grid density (same proportions and zones)."""
+    import tempfile
+    from pathlib import Path
+
+    from fapstream.renderers.spline_rig import default_face, load_face
+    if (n_rows, n_cols) == (104, 96):
+        return load_face()
+    tmp = Path(tempfile.mkdtemp(prefix="fapstream-bench-"))
+    built = default_face.build(n_rows, n_cols)
+    import json
+
+    import trimesh
+    for name, spec in built.manifest["meshes"].items():
+        V, F = built.meshes[name]
+        (tmp / spec["file"]).write_bytes(trimesh.Trimesh(V, F, process=False).export(file_type="ply"))
+    (tmp / "face.json").write_text(json.dumps(built.manifest))
+    return load_face(tmp)
+
+
+def main() -> int:
+    from fapstream.renderers.spline_rig import Rig
+    bw = copy_bandwidth_gbs()
+    print(f"numpy copy bandwidth here: {bw:.1f} GB/s (read + write)")
+    print(f"{'skin vertices':>13} {'nnz(W)':>8} {'bind s':>7} {'V+W@dS ms':>10} {'bound ms':>9} "
+          f"{'ratio':>6} {'@10GB/s':>8} {'normals ms':>10} {'naive n. ms':>11} {'deform() ms':>11}")
+    rng = np.random.default_rng(1)
+    for grid in ((46, 44), (104, 96), (150, 136), (334, 300)):
+        face = face_at(*grid)
+        t = time.perf_counter()
+        rig = Rig(face)
+        bind_s = time.perf_counter() - t
+        W = rig.binding.W["skin"]
+        V = rig.face.meshes["skin"][0]
+        dS = rng.normal(scale=1e-3, size=(W.shape[1], 3)).astype(np.float32)
+        kern = median_ms(lambda: V + W @ dS)
+        n, nnz = W.shape[0], W.nnz
+        bytes_ = 8 * nnz + 52 * n
+        bound = bytes_ / (bw * 1e9) * 1e3
+        at10 = bytes_ / 10e9 * 1e3
+        Vd = V + W @ dS
+        nrm = median_ms(lambda: rig.normals("skin", Vd))
+        F = rig.face.meshes["skin"][1]
+
+        def naive():
+            fn = np.cross(Vd[F[:, 1]] - Vd[F[:, 0]], Vd[F[:, 2]] - Vd[F[:, 0]])
+            vn = np.zeros_like(Vd)
+            for k in range(3):
+                np.add.at(vn, F[:, k], fn)
+            return vn / np.linalg.norm(vn, axis=1, keepdims=True)
+        naive_ms = median_ms(naive, repeat=3, number=5)
+        f = np.zeros(68)
+        f[[2, 4, 52, 18, 30]] = [400, 300, 200, 300, 150]
+        full = median_ms(lambda: rig.deform(f), repeat=5, number=10)
+        print(f"{n:13d} {nnz:8d} {bind_s:7.2f} {kern:10.3f} {bound:9.3f} {kern / bound:6.2f} "
+              f"{kern / at10:8.2f} {nrm:10.3f} {naive_ms:11.3f} {full:11.3f}")
+    render_fps()
+    return 0
+
+
+def render_fps():
+    from fapstream.renderers.spline_rig import Rig
+    from fapstream.renderers.spline_rig.render import FaceScene
+    rig = Rig()
+    for msaa in (0, 4):
+        sc = FaceScene(rig, size=(640, 480), view="front", msaa=msaa)
+        f = np.zeros(68)
+        sc.render(f)
+        times = []
+        for i in range(40):
+            f[2] = 300 + 200 * np.sin(i / 3)
+            t = time.perf_counter()
+            sc.render(f)
+            times.append(time.perf_counter() - t)
+        ms = statistics.median(times) * 1e3
+        print(f"render 640x480 default face ({rig.face.n_vertices} vertices), lit, MSAA {msaa}: "
+              f"{1e3 / ms:.1f} fps ({ms:.1f} ms/frame incl. deform + normals + upload)")
+        sc.close()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
