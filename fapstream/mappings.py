@@ -24,8 +24,9 @@ and derives the conversions:
 ('aa', 12, {'ee': 1.0})
 
 Only numpy is needed (no scipy): frames whose pseudo-inverse solution lies in
-the box (the usual case) cost one matrix product; the others go through a
-small bounded-variable least-squares loop (BVLS).
+the box cost one matrix product; the others are solved in batches by the
+active-set patterns seen before (one linear solve per pattern) and, for a new
+pattern, by a small bounded-variable least-squares loop (BVLS).
 
 Next: ``fapstream.adapters.usd`` uses these tables to drive a face somebody
 else built.
@@ -195,6 +196,7 @@ class ArkitMap:
         self._A = self._row_w[:, None] * self.matrix[:, [a.pos for a in self._axes]]
         self._pinv = np.linalg.pinv(self._A)
         self._H = self._A.T @ self._A
+        self._pattern_cache: dict[tuple, np.ndarray] = {}
         # Bounds of each axis value: pos weight <= 1, neg weight <= 1.
         self._lo = np.array([-a.neg_scale if a.neg is not None else 0.0 for a in self._axes])
         self._hi = np.ones(len(self._axes))
@@ -263,9 +265,8 @@ class ArkitMap:
         b = f * self._row_w
         x = b @ self._pinv.T
         bad = np.flatnonzero(np.any((x < self._lo - 1e-12) | (x > self._hi + 1e-12), axis=1))
-        prev = None
-        for r in bad:
-            x[r] = prev = self._bounded(b[r], prev)
+        if bad.size:
+            x[bad] = self._bounded_rows(b[bad])
         out = np.zeros((f.shape[0], len(self.shapes)))
         for k, ax in enumerate(self._axes):
             out[:, ax.pos] = np.clip(x[:, k], 0.0, 1.0)
@@ -274,6 +275,61 @@ class ArkitMap:
         if mirror:
             out = out[:, self._mirror]
         return out[0] if single else out
+
+    def _bounded_rows(self, b: np.ndarray) -> np.ndarray:
+        """``_bounded`` for many rows at once, by active-set patterns.
+
+        The optimum is unique (the axis matrix has full rank), and for a known
+        pattern (which unknowns sit at which bound) it is one linear solve, so
+        every row is first tried against the patterns seen before, all rows at
+        once, and kept when the KKT conditions hold; only the rest run BVLS, one
+        at a time, each adding its pattern. Speech uses a few dozen patterns.
+        """
+        H, lo, hi = self._H, self._lo, self._hi
+        G = b @ self._A                       # rows of A^T b
+        x = np.zeros((len(b), len(lo)))
+        todo = np.ones(len(b), bool)
+        tol = 1e-9
+
+        def inverse(pat: tuple, free: np.ndarray) -> np.ndarray:
+            inv = self._pattern_cache.get(pat)
+            if inv is None:
+                inv = self._pattern_cache[pat] = np.linalg.inv(H[np.ix_(free, free)])
+            return inv
+
+        def try_pattern(pat: tuple, rows: np.ndarray) -> None:
+            code = np.array(pat)
+            free = code == 0
+            xb = np.where(code < 0, lo, hi)[~free]
+            cand = np.empty((len(rows), len(lo)))
+            cand[:, ~free] = xb
+            if free.any():
+                rhs = G[rows][:, free] - xb @ H[np.ix_(~free, free)]
+                cand[:, free] = rhs @ inverse(pat, free)
+            else:
+                self._pattern_cache.setdefault(pat, np.zeros((0, 0)))
+            grad = G[rows] - cand @ H        # descent direction at the candidate
+            ok = np.all((cand[:, free] >= lo[free] - tol) & (cand[:, free] <= hi[free] + tol), axis=1)
+            ok &= np.all(grad[:, code < 0] <= tol, axis=1) & np.all(grad[:, code > 0] >= -tol, axis=1)
+            hit = rows[ok]
+            x[hit] = np.clip(cand[ok], lo, hi)
+            todo[hit] = False
+
+        for pat in list(self._pattern_cache):
+            rows = np.flatnonzero(todo)
+            if not rows.size:
+                break
+            try_pattern(pat, rows)
+        prev = None
+        while todo.any():
+            r = int(np.flatnonzero(todo)[0])
+            x[r] = prev = self._bounded(b[r], prev)
+            todo[r] = False
+            pat = tuple(int(c) for c in np.where(prev <= lo + 1e-12, -1, np.where(prev >= hi - 1e-12, 1, 0)))
+            try_pattern(pat, np.flatnonzero(todo))  # also caches the pattern
+        if len(self._pattern_cache) > 512:  # keep memory bounded on odd streams
+            self._pattern_cache.clear()
+        return x
 
     def _bounded(self, b: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:
         """Box-constrained least squares (Stark & Parker's BVLS) on the normal

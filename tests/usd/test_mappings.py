@@ -247,3 +247,14 @@ def test_azure_rows_agree_with_the_phone_tables():
 
     for r in M.azure_visemes():
         assert phones.info("en", r["en"]).viseme == r["mpeg4"], r
+
+
+def test_batch_solve_by_patterns_equals_one_frame_at_a_time():
+    """from_fap on many rows (pattern cache + BVLS) = BVLS row by row, fresh table each time."""
+    rng = np.random.default_rng(17)
+    f = rng.normal(0, 400, (60, 68))
+    f[:, :2] = 0
+    f[30:] = f[30] + rng.normal(0, 5, (30, 68)) * (np.arange(68) > 1)  # coherent rows share patterns
+    batch = M.ArkitMap().from_fap(f)
+    singles = np.array([M.ArkitMap().from_fap(row) for row in f])
+    np.testing.assert_allclose(batch, singles, atol=1e-9)
