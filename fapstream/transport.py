@@ -132,7 +132,11 @@ class Publisher:
         The encoder refuses a message over the 64 KiB data limit (``ValueError``).
         """
         payload = self._enc.encode(msg)
-        return self.send_raw(self.topic_for(msg.stream, channel_of(msg)), payload)
+        key = (type(msg), msg.stream)  # one dict lookup per message, not a topic build
+        t = self._topics.get(key)
+        if t is None:
+            t = self._topics[key] = self.topic_for(msg.stream, channel_of(msg))
+        return self.send_raw(t, payload)
 
     def send_raw(self, topic_bytes: bytes, payload: bytes) -> bool:
         """Send pre-encoded bytes unchanged (replay); False (and counted) when dropped."""
@@ -222,6 +226,7 @@ class SubscriberCore:
         self._last_ns = clock()
         self._last_frame: Frame | None = None
         self._pending: list[Any] = []
+        self._routes: dict[bytes, tuple] = {}  # topic -> (channel, decoder), () for other streams
 
     def touch(self) -> int:
         """Note that a message arrived (resets the silence); returns the receive time in ns."""
@@ -232,24 +237,40 @@ class SubscriberCore:
 
     def on_raw(self, parts: list) -> Any | None:
         """One received multipart message -> a typed message, or None when skipped."""
-        self.touch()
+        if len(parts) != 2:
+            self.touch()
+            return self._bad(DecodeError(f"expected 2 frames [topic, payload], got {len(parts)}"))
+        return self.on_message(parts[0], parts[1])
+
+    def on_message(self, raw_topic: bytes, payload: bytes) -> Any | None:
+        """A received ``[topic, payload]`` -> a typed message, or None when skipped."""
+        self._last_ns = self.clock()
+        self.lost = False
+        self.received += 1
+        route = self._routes.get(raw_topic)
         try:
-            if len(parts) != 2:
-                raise DecodeError(f"expected 2 frames [topic, payload], got {len(parts)}")
-            raw_topic, payload = parts
-            stream, channel = split_topic(raw_topic)
-            if stream != self.stream:  # prefix match of another stream ("a" vs "ab")
+            if route is None:
+                stream, channel = split_topic(raw_topic)
+                # prefix match of another stream cannot happen ("s/" vs "sx/"), but stay exact
+                route = (channel, decoder_for_topic(raw_topic)) if stream == self.stream else ()
+                if len(self._routes) < 64:  # a few topics per stream; never grow without bound
+                    self._routes[raw_topic] = route
+            if not route:
                 return None
-            msg = decoder_for_topic(raw_topic).decode(payload)
-            if msg.stream != stream:
-                raise DecodeError(f"$.stream: {msg.stream!r} does not match topic stream {stream!r}")
-        except DecodeError:
-            self.malformed += 1
-            if self.strict:
-                raise
-            return None
+            channel, decoder = route
+            msg = decoder.decode(payload)
+            if msg.stream != self.stream:
+                raise DecodeError(f"$.stream: {msg.stream!r} does not match topic stream {self.stream!r}")
+        except DecodeError as e:
+            return self._bad(e)
         self._track(channel, msg)
         return msg
+
+    def _bad(self, error: DecodeError) -> None:
+        self.malformed += 1
+        if self.strict:
+            raise error
+        return None
 
     def _track(self, channel: str, msg: Any) -> None:
         if isinstance(msg, Hello):
@@ -367,11 +388,16 @@ class Subscriber:
             local = core.pop_pending()
             if local is not None:
                 return local
-            if sock.poll(wait_ms, zmq.POLLIN):
-                msg = core.on_raw(sock.recv_multipart())
+            try:  # fast path: a message is waiting (no poller is built per call)
+                raw_topic = sock.recv(zmq.NOBLOCK)
+            except zmq.Again:
+                raw_topic = None
+            if raw_topic is not None:
+                msg = self._finish(raw_topic)
                 if msg is not None:
                     return msg
-                wait_ms = 0
+                continue
+            if wait_ms and sock.poll(wait_ms, zmq.POLLIN):
                 continue
             local = core.check_lost()
             if local is not None:
@@ -382,6 +408,18 @@ class Subscriber:
                 if left_ns <= 0:
                     return None
                 wait_ms = min(wait_ms, -(-left_ns // 1_000_000))
+
+    def _finish(self, raw_topic: bytes) -> Any | None:
+        sock = self._sock
+        if not sock.rcvmore:
+            return self._core.on_raw([raw_topic])
+        payload = sock.recv()
+        if sock.rcvmore:  # more than two frames: read them all, count one malformed message
+            parts = [raw_topic, payload]
+            while sock.rcvmore:
+                parts.append(sock.recv())
+            return self._core.on_raw(parts)
+        return self._core.on_message(raw_topic, payload)
 
     def __iter__(self) -> Iterator[Any]:
         while not self._closed:

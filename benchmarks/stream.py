@@ -1,0 +1,392 @@
+"""Streaming benchmark: throughput, per-stage costs, latency at 60 fps, soak (DESIGN §6, issue 5).
+
+Prints, in one run on loopback (publisher and subscribers in separate processes):
+
+1. throughput of ``Publisher.send(frame)`` -> ``Subscriber.recv()`` with full
+   encode and decode, as a ratio to raw pyzmq sending pre-encoded bytes of the
+   same size (no codec), plus the per-stage costs (encode, send, receive,
+   decode) and intermediate variants that show where the difference goes;
+2. end-to-end latency from ``pts_ns - lead_ns`` (when the producer meant to
+   send) to receipt, at 60 fps with 1 and 10 subscribers, from the real
+   ``Producer`` and the real ``synthesize``, against raw pyzmq paced the same way;
+3. with ``--minutes N``: a soak at 60 fps x 10 subscribers reporting sequence
+   gaps (target 0) and memory growth (target flat).
+
+Every number is the median of ``--repeats`` runs. CLOCK_MONOTONIC is shared by
+processes on one host, so one-way latency is measured directly.
+
+    python benchmarks/stream.py                 # throughput + latency (~1 min on 2 cores)
+    python benchmarks/stream.py --quick         # fewer messages, shorter latency runs
+    python benchmarks/stream.py --minutes 10    # + the soak
+"""
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import os
+import statistics
+import sys
+import time
+
+import zmq
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+
+from fapstream.transport import Publisher, Subscriber  # noqa: E402
+from fapstream.wire import FRAME_DECODER, Encoder, Frame  # noqa: E402
+
+CTX = mp.get_context("fork")
+TOPIC = b"default/frame"
+
+
+def sample_frame(seq: int = 0) -> Frame:
+    """A real frame of the real synthesizer (so the payload size and fields are realistic)."""
+    from fapstream.synth import synthesize
+
+    import msgspec
+    anim = synthesize("Dobrý den, já jsem mluvící hlava.", fps=60)
+    f = max(anim.frames, key=lambda f: sum(f.driven()))
+    return msgspec.structs.replace(f, seq=seq, pts_ns=10**12, wall_ns=time.time_ns(), utt=1)
+
+
+def rss_kib(pid: int | str = "self") -> int:
+    with open(f"/proc/{pid}/statm") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") // 1024
+
+
+def med(xs):
+    return statistics.median(xs)
+
+
+def pct(xs, q):
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(q / 100 * len(xs)))]
+
+
+# -- 1. throughput ---------------------------------------------------------------------------
+
+def _raw_sub(endpoint, n, ready, out):
+    ctx = zmq.Context()
+    s = ctx.socket(zmq.SUB)
+    s.rcvhwm = 0
+    s.setsockopt(zmq.SUBSCRIBE, b"default/")
+    s.connect(endpoint)
+    ready.set()
+    s.recv_multipart()
+    t0 = time.perf_counter()
+    for _ in range(n - 1):
+        s.recv_multipart()
+    out.put(time.perf_counter() - t0)
+    s.close(0)
+    ctx.term()
+
+
+def _our_sub(endpoint, n, ready, out, mode):
+    sub = Subscriber(endpoint, stream="default", channels=("frame",))
+    sub._sock.rcvhwm = 0  # as the raw baseline: measure the codec, not the queue
+    ready.set()
+    recv = sub.recv_raw if mode == "raw" else sub.recv
+    recv()
+    t0 = time.perf_counter()
+    for _ in range(n - 1):
+        recv()
+    dt = time.perf_counter() - t0
+    out.put((dt, sub.dropped, sub.malformed))
+    sub.close()
+
+
+def throughput(n: int, repeats: int) -> None:
+    frame = sample_frame()
+    payload = Encoder().encode(frame)
+    print(f"\n== 1. throughput: {n} frames of {len(payload)} bytes (+{len(TOPIC)}-byte topic), tcp loopback")
+
+    def run(kind: str) -> float:
+        port = _free_port()
+        ep = f"tcp://127.0.0.1:{port}"
+        ready, out = CTX.Event(), CTX.Queue()
+        if kind == "raw":
+            p = CTX.Process(target=_raw_sub, args=(ep, n, ready, out))
+        else:
+            p = CTX.Process(target=_our_sub, args=(ep, n, ready, out, "raw" if kind == "ours-nodecode" else "full"))
+        if kind == "raw":
+            ctx = zmq.Context()
+            s = ctx.socket(zmq.XPUB)
+            s.sndhwm = 0
+            s.bind(ep)
+            p.start()
+            ready.wait()
+            s.recv()  # the subscription
+            for _ in range(n):
+                s.send(TOPIC, zmq.SNDMORE)
+                s.send(payload)
+            res = out.get()
+            s.close(0)
+            ctx.term()
+            p.join()
+            return n / res
+        pub = Publisher(ep, hwm=10**7)
+        p.start()
+        ready.wait()
+        pub.wait_for_subscriber(10_000)
+        if kind == "ours-preencoded":
+            for _ in range(n):
+                pub.send_raw(TOPIC, payload)
+        else:
+            for _ in range(n):
+                pub.send(frame)
+        dt, dropped, malformed = out.get()
+        assert dropped == 0 and malformed == 0 and pub.dropped == 0, (dropped, malformed, pub.dropped)
+        pub.close()
+        p.join()
+        return n / dt
+
+    rows = {}
+    for kind in ("raw", "ours-preencoded", "ours-nodecode", "ours"):
+        rows[kind] = med([run(kind) for _ in range(repeats)])
+    labels = {"raw": "raw pyzmq, pre-encoded bytes, no decode (baseline)",
+              "ours-preencoded": "Publisher.send_raw(pre-encoded) -> Subscriber.recv() (decode only)",
+              "ours-nodecode": "Publisher.send(frame) (encode) -> Subscriber.recv_raw() (no decode)",
+              "ours": "Publisher.send(frame) -> Subscriber.recv() (full encode + decode)"}
+    for kind, rate in rows.items():
+        print(f"  {labels[kind]:<72} {rate / 1e3:8.0f} k msg/s   ratio {rate / rows['raw']:.2f}")
+
+    # per-stage costs, in one process, median of repeats
+    enc = Encoder()
+    k = min(n, 100_000)
+
+    def per(fn) -> float:
+        ts = []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(k):
+                fn()
+            ts.append((time.perf_counter() - t0) / k)
+        return med(ts) * 1e6
+
+    e_us = per(lambda: enc.encode(frame))
+    d_us = per(lambda: FRAME_DECODER.decode(payload))
+    import msgspec
+    untyped = msgspec.msgpack.Decoder()
+    du_us = per(lambda: untyped.decode(payload))
+    decoded = FRAME_DECODER.decode(payload)
+    post_us = per(lambda: Frame.__post_init__(decoded))
+    print(f"  per message: encode {e_us:.2f} us; typed decode {d_us:.2f} us = untyped msgpack parse "
+          f"{du_us:.2f} us + typed build/constraints + Frame.__post_init__ checks {post_us:.2f} us")
+    raw_us = 1e6 / rows["raw"]
+    print(f"  per message on the wire (raw): {raw_us:.2f} us; ours {1e6 / rows['ours']:.2f} us; "
+          f"send-side encode adds {1e6 / rows['ours-nodecode'] - raw_us:+.2f} us, "
+          f"receive-side decode+bookkeeping adds {1e6 / rows['ours-preencoded'] - raw_us:+.2f} us")
+    verdict = "meets" if rows["ours"] / rows["raw"] >= 0.5 else "MISSES"
+    print(f"  full codec / raw = {rows['ours'] / rows['raw']:.2f} ({verdict} the >= 0.5 target)")
+
+
+def _free_port() -> int:
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+# -- 2. latency --------------------------------------------------------------------------------
+
+def _lat_sub(endpoint, stop_after, ready, out, raw, lead_ns):
+    lat = []
+    gaps = 0
+    if raw:
+        ctx = zmq.Context()
+        s = ctx.socket(zmq.SUB)
+        s.setsockopt(zmq.SUBSCRIBE, b"default/")
+        s.connect(endpoint)
+        ready.set()
+        while len(lat) < stop_after:
+            if not s.poll(10_000):
+                break
+            _, payload = s.recv_multipart()
+            now = time.monotonic_ns()
+            lat.append(now - int.from_bytes(payload[:8], "little"))
+        s.close(0)
+        ctx.term()
+    else:
+        sub = Subscriber(endpoint, stream="default")
+        ready.set()
+        while len(lat) < stop_after:
+            msg = sub.recv(timeout_ms=10_000)
+            if msg is None:
+                break
+            if isinstance(msg, Frame):
+                lat.append(time.monotonic_ns() - (msg.pts_ns - lead_ns))
+        gaps = sub.dropped
+        sub.close()
+    out.put((lat, gaps, rss_kib()))
+
+
+def _producer_proc(endpoint, seconds, fps, ready_subs, n_subs, texts_per_s=None):
+    from fapstream.producer import Producer
+    from fapstream.synth import synthesize
+
+    p = Producer(endpoint, None, fps=fps, synthesize=synthesize)
+    for _ in range(200):
+        if p.publisher.wait_for_subscriber(50) and ready_subs.value >= n_subs:
+            break
+    time.sleep(0.3)  # every subscription registered
+    text = "Dobrý den, já jsem mluvící hlava a umím česky. Ahoj, jak se máš?"
+    end = time.monotonic_ns() + int(seconds * 1e9)
+    while time.monotonic_ns() < end:
+        if not p.status().queue:
+            p.say(text)
+        p.run(until_ns=min(end, time.monotonic_ns() + 500_000_000))
+    p.close()
+
+
+def latency(frames: int, repeats: int) -> None:
+    fps, lead_ns = 60.0, 100_000_000
+    print(f"\n== 2. end-to-end latency, {fps:g} fps, {frames} frames per subscriber, "
+          f"receipt - (pts_ns - lead_ns)")
+    raw_p50 = []
+    for _ in range(repeats):
+        raw_p50.append(med(_raw_latency_run(frames, fps)))
+    raw = med(raw_p50)
+    print(f"  raw pyzmq paced at 60/s (baseline): p50 {raw / 1e3:.0f} us")
+    for n_subs in (1, 10):
+        p50s, p90s, p99s, gaps = [], [], [], 0
+        for _ in range(repeats):
+            lat, g = _our_latency_run(frames, fps, lead_ns, n_subs)
+            p50s.append(pct(lat, 50))
+            p90s.append(pct(lat, 90))
+            p99s.append(pct(lat, 99))
+            gaps += g
+        print(f"  Producer -> {n_subs:2d} Subscriber(s): p50 {med(p50s) / 1e3:6.0f} us  "
+              f"p90 {med(p90s) / 1e3:6.0f} us  p99 {med(p99s) / 1e3:7.0f} us  "
+              f"(p50 / raw {med(p50s) / raw:.1f}x; seq gaps {gaps})")
+    print("  (p99 on this VM is dominated by scheduler stalls; reported, not chased)")
+
+
+def _raw_latency_run(frames, fps):
+    port = _free_port()
+    ep = f"tcp://127.0.0.1:{port}"
+    ready, out = CTX.Event(), CTX.Queue()
+    p = CTX.Process(target=_lat_sub, args=(ep, frames, ready, out, True, 0))
+    ctx = zmq.Context()
+    s = ctx.socket(zmq.XPUB)
+    s.bind(ep)
+    p.start()
+    ready.wait()
+    s.recv()
+    time.sleep(0.2)
+    pad = bytes(len(Encoder().encode(sample_frame())) - 8)
+    period = 1e9 / fps
+    t0 = time.monotonic_ns()
+    for k in range(frames + 5):
+        target = t0 + int(k * period)
+        while (left := target - time.monotonic_ns()) > 0:
+            time.sleep(left / 1e9)
+        s.send(TOPIC, zmq.SNDMORE)
+        s.send(time.monotonic_ns().to_bytes(8, "little") + pad)
+    lat, _, _ = out.get()
+    p.join()
+    s.close(0)
+    ctx.term()
+    return lat[10:]
+
+
+def _our_latency_run(frames, fps, lead_ns, n_subs):
+    port = _free_port()
+    ep = f"tcp://127.0.0.1:{port}"
+    out = CTX.Queue()
+    readies = [CTX.Event() for _ in range(n_subs)]
+    subs = [CTX.Process(target=_lat_sub, args=(ep, frames, r, out, False, lead_ns)) for r in readies]
+    count = CTX.Value("i", 0)
+    prod = CTX.Process(target=_producer_proc, args=(ep, frames / fps + 3, fps, count, n_subs))
+    prod.start()
+    for p, r in zip(subs, readies):
+        p.start()
+        r.wait()
+        with count.get_lock():
+            count.value += 1
+    lat, gaps = [], 0
+    for _ in subs:
+        l, g, _ = out.get()
+        lat += l[10:]
+        gaps += g
+    for p in subs:
+        p.join()
+    prod.terminate()
+    prod.join()
+    return lat, gaps
+
+
+# -- 3. soak -------------------------------------------------------------------------------------
+
+def _soak_sub(endpoint, seconds, ready, out):
+    sub = Subscriber(endpoint, stream="default")
+    ready.set()
+    frames = 0
+    rss0 = None
+    t_end = time.monotonic() + seconds
+    t_warm = time.monotonic() + min(30, seconds / 4)
+    while time.monotonic() < t_end:
+        msg = sub.recv(timeout_ms=1000)
+        if isinstance(msg, Frame):
+            frames += 1
+        if rss0 is None and time.monotonic() > t_warm:
+            rss0 = rss_kib()
+    out.put((frames, sub.dropped, sub.malformed, rss0 or rss_kib(), rss_kib()))
+    sub.close()
+
+
+def soak(minutes: float) -> None:
+    seconds = minutes * 60
+    n_subs, fps = 10, 60.0
+    print(f"\n== 3. soak: {minutes:g} min, {fps:g} fps x {n_subs} subscribers")
+    ep = f"tcp://127.0.0.1:{_free_port()}"
+    out = CTX.Queue()
+    readies = [CTX.Event() for _ in range(n_subs)]
+    count = CTX.Value("i", 0)
+    prod = CTX.Process(target=_producer_proc, args=(ep, seconds + 5, fps, count, n_subs))
+    prod.start()
+    subs = [CTX.Process(target=_soak_sub, args=(ep, seconds, r, out)) for r in readies]
+    for p, r in zip(subs, readies):
+        p.start()
+        r.wait()
+        with count.get_lock():
+            count.value += 1
+    time.sleep(min(30, seconds / 4) + 1)
+    prod_rss0 = rss_kib(prod.pid)
+    res = [out.get() for _ in subs]
+    prod_rss1 = rss_kib(prod.pid)
+    for p in subs:
+        p.join()
+    prod.terminate()
+    prod.join()
+    frames = sum(r[0] for r in res)
+    gaps = sum(r[1] for r in res)
+    malformed = sum(r[2] for r in res)
+    growth = [r[4] - r[3] for r in res]
+    print(f"  frames received {frames} ({frames / n_subs / seconds:.1f}/s per subscriber), "
+          f"seq gaps {gaps} (target 0), malformed {malformed}")
+    print(f"  memory growth after warm-up: producer {prod_rss1 - prod_rss0:+d} KiB "
+          f"(RSS {prod_rss1} KiB); subscribers median {med(growth):+.0f} KiB, max {max(growth):+d} KiB "
+          f"(target flat)")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer messages and shorter latency runs")
+    ap.add_argument("--repeats", type=int, default=None, help="runs per number (median); default 5, quick 3")
+    ap.add_argument("--minutes", type=float, default=0, help="also run the soak for this long")
+    ap.add_argument("--skip", choices=["throughput", "latency"], action="append", default=[])
+    args = ap.parse_args(argv)
+    repeats = args.repeats or (3 if args.quick else 5)
+    print(f"fapstream stream benchmark: {os.cpu_count()} CPUs, pyzmq {zmq.pyzmq_version()}, "
+          f"libzmq {zmq.zmq_version()}, medians of {repeats} runs")
+    if "throughput" not in args.skip:
+        throughput(50_000 if args.quick else 200_000, repeats)
+    if "latency" not in args.skip:
+        latency(150 if args.quick else 300, 1 if args.quick else max(1, repeats // 2))
+    if args.minutes > 0:
+        soak(args.minutes)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
