@@ -22,6 +22,9 @@ hundreds of sentences streams through memory):
   tier, or one named ``phones``) or an HTK/seconds ``.lab`` of phones in the
   model's language.
 
+A ``.wav`` with the same stem, when present, becomes ``Recording.audio`` (the
+trees' energy feature).
+
 ``iter_dir(DIR)`` finds the pairs in a folder. Pauses: a silence label at an
 edge or ≥ 300 ms long becomes ``$``, a shorter inner one ``#``.
 """
@@ -39,10 +42,11 @@ import numpy as np
 from ..artic import ARTIC_PARAMS
 from ..errors import FileFormatError
 from ..phones import MOCHA_TO_ARPABET, inventory
-from ..utterance import Utterance
+from ..utterance import AudioClip, Utterance
 from ..wire import Segment
 
 __all__ = ["Recording", "MOCHA_CHANNELS", "read_mocha", "read_lab", "read_textgrid", "read_csv",
+           "read_wav",
            "iter_dir", "find_recordings", "normalise", "Normaliser"]
 
 MOCHA_CHANNELS = ("ui_x", "li_x", "ul_x", "ll_x", "tt_x", "ui_y", "li_y", "ul_y", "ll_y", "tt_y",
@@ -72,6 +76,7 @@ class Recording:
     units: str = "normalised"
     path: str | None = None
     meta: Mapping = field(default_factory=dict)
+    audio: AudioClip | None = None  # the sentence's audio when a .wav lies beside it
 
 
 def _pause_symbol(i: int, n: int, dur_ns: int, label: str) -> str:
@@ -162,6 +167,28 @@ def read_textgrid(path, lang: str) -> Utterance:
     return Utterance(lang, _segments(rows, lang, path, mocha=False), None)
 
 
+def read_wav(path) -> AudioClip:
+    """A 16-bit PCM RIFF .wav as an ``AudioClip`` (stdlib ``wave``)."""
+    import wave
+
+    try:
+        with wave.open(str(path), "rb") as w:
+            if w.getsampwidth() != 2:
+                raise FileFormatError(f"only 16-bit PCM is read, this is {8 * w.getsampwidth()}-bit",
+                                      path=str(path))
+            raw = w.readframes(w.getnframes())
+            ch, rate = w.getnchannels(), w.getframerate()
+    except (wave.Error, EOFError) as e:
+        raise FileFormatError(f"not a PCM .wav: {e}", path=str(path)) from e
+    samples = np.frombuffer(raw, dtype="<i2").astype(np.int16)
+    return AudioClip(samples.reshape(-1, ch) if ch > 1 else samples, rate)
+
+
+def _audio_beside(path: Path) -> AudioClip | None:
+    wav = path.with_suffix(".wav")
+    return read_wav(wav) if wav.exists() else None
+
+
 def read_mocha(ema_path, lab_path=None, *, rate_hz: float = 100.0) -> Recording:
     """A MOCHA ``.ema`` + ``.lab`` pair as raw tracks in mm, averaged down to ``rate_hz``."""
     ema_path = Path(ema_path)
@@ -195,7 +222,8 @@ def read_mocha(ema_path, lab_path=None, *, rate_hz: float = 100.0) -> Recording:
     tracks = {p: np.nanmean(v[:m].reshape(-1, k), axis=1) if k > 1 else v[:m] for p, v in raw.items()}
     utt = read_lab(lab_path, "en", mocha=True)
     return Recording(ema_path.stem, utt, t_out, tracks, units="mm", path=str(ema_path),
-                     meta={"source": "mocha", "ema_rate_hz": 1.0 / step})
+                     meta={"source": "mocha", "ema_rate_hz": 1.0 / step},
+                     audio=_audio_beside(ema_path))
 
 
 def read_csv(csv_path, labels_path, lang: str) -> Recording:
@@ -233,7 +261,7 @@ def read_csv(csv_path, labels_path, lang: str) -> Recording:
     else:
         utt = read_lab(labels_path, lang)
     return Recording(csv_path.stem, utt, t, {p: vals[:, i] for p, i in cols.items()},
-                     path=str(csv_path), meta={"source": "csv"})
+                     path=str(csv_path), meta={"source": "csv"}, audio=_audio_beside(csv_path))
 
 
 def find_recordings(folder) -> list[tuple[str, Path, Path]]:

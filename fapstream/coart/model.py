@@ -23,7 +23,8 @@ File format (``save`` / ``load``)::
      "phones": {phone: {param: value}}                      # targets
                {phone: {param: {"T", "alpha", "theta_back", "theta_fwd"}}}  # cm
      "trees": {"features": [names], "knot_rel": 0.5,
-               "by_phone": {phone: {param: {feature, threshold, left, right, value}}}},
+               "by_phone": {phone: {param: {feature, threshold, left, right, value}}},
+               "energy": {"features": [names + "energy_db"], "by_phone": {...}}},  # optional
      "trained_on": {...}}
 """
 from __future__ import annotations
@@ -44,7 +45,7 @@ from . import cm as cmm
 from . import targets as tg
 from .hermite import pchip
 from .invariants import hold_ns, neutral_window
-from .selection import Forest, Tree, feature_names, features
+from .selection import Forest, Tree, energy_db, feature_names, features
 
 __all__ = ["KINDS", "FORMAT", "VERSION", "Model", "TargetsModel", "CMModel", "load_model",
            "default_model", "save_model"]
@@ -113,7 +114,7 @@ class TargetsModel(Model):
 
     def __init__(self, lang: str, *, phones: Mapping[str, Mapping[str, float]] | None = None,
                  trees: Mapping[tuple[str, str], Tree] | None = None, knot_rel: float = 0.5,
-                 **kw):
+                 energy_trees: Mapping[tuple[str, str], Tree] | None = None, **kw):
         super().__init__(lang, **kw)
         for ph, vals in (phones or {}).items():
             for param, v in vals.items():
@@ -125,19 +126,36 @@ class TargetsModel(Model):
         for (ph, pi), root in self.forest.roots.items():
             self.roots[self.index[ph], pi] = root
         self.tree_params = sorted({_PIDX[param] for (_, param) in self.trees})
+        # the set trained with acoustic energy, used when an utterance has audio
+        self.energy_trees = dict(energy_trees or {})
+        self.energy_forest = Forest({(ph, _PIDX[param]): t
+                                     for (ph, param), t in self.energy_trees.items()})
+        self.energy_roots = np.full((len(self.phones), _P), -1, dtype=np.int64)
+        for (ph, pi), root in self.energy_forest.roots.items():
+            self.energy_roots[self.index[ph], pi] = root
+        self.energy_params = sorted({_PIDX[param] for (_, param) in self.energy_trees})
 
     def knots(self, utt: Utterance) -> np.ndarray:
-        """Knot value per segment and parameter (S, P): trees where trained, else the table."""
+        """Knot value per segment and parameter (S, P): trees where trained, else the table.
+
+        With audio and an energy tree set, the energy trees decide (DESIGN §5.2).
+        """
         idx = self.phone_indices(utt)
         vals = self.T[idx].copy()
-        if self.tree_params and len(idx):
+        use_energy = utt.audio is not None and bool(self.energy_params)
+        params = self.energy_params if use_energy else self.tree_params
+        if params and len(idx):
             start = np.array([s.start_ns for s in utt.segments])
             dur = np.array([s.dur_ns for s in utt.segments])
-            X = features(self.lang, utt.phones, start, dur, self.tree_params)
-            roots = self.roots[idx][:, self.tree_params]
-            pred = self.forest.evaluate(X, roots)
-            sub = vals[:, self.tree_params]
-            vals[:, self.tree_params] = np.where(np.isnan(pred), sub, pred)
+            energy = None
+            if use_energy:
+                energy = energy_db(utt.audio, (start + self.knot_rel * dur) / 1e9)
+            X = features(self.lang, utt.phones, start, dur, params, energy)
+            forest, roots = ((self.energy_forest, self.energy_roots) if use_energy
+                             else (self.forest, self.roots))
+            pred = forest.evaluate(X, roots[idx][:, params])
+            sub = vals[:, params]
+            vals[:, params] = np.where(np.isnan(pred), sub, pred)
         return vals
 
     def raw(self, utt, t_ns, fps):
@@ -182,6 +200,12 @@ class TargetsModel(Model):
                 by_phone.setdefault(ph, {})[param] = t.to_json()
             d["trees"] = {"features": list(feature_names(self.lang)), "knot_rel": self.knot_rel,
                           "by_phone": by_phone}
+            if self.energy_trees:
+                by_phone_e: dict = {}
+                for (ph, param), t in self.energy_trees.items():
+                    by_phone_e.setdefault(ph, {})[param] = t.to_json()
+                d["trees"]["energy"] = {"features": list(feature_names(self.lang, energy=True)),
+                                        "by_phone": by_phone_e}
         return d
 
 
@@ -345,25 +369,33 @@ def load(path: "str | os.PathLike") -> Model:
     if kind == "cm":
         return CMModel(phones=phones, c=float(settings.get("c", 1.0)),
                        t_offset_rel=float(settings.get("t_offset_rel", -0.5)), **common)
-    trees = {}
-    tr = d.get("trees")
-    if tr:
-        names = tr.get("features")
-        _check(names == list(feature_names(lang)), path,
-               "trees.features: the feature set differs from this version's; retrain the model")
-        for ph, byp in tr.get("by_phone", {}).items():
-            _check(ph in inv, path, f"trees.by_phone.{ph}: not a {lang} phone")
-            for param, t in byp.items():
-                _check(param in _PIDX, path, f"trees.by_phone.{ph}.{param}: unknown parameter")
-                try:
-                    tree = Tree.from_json(t, where=f"trees.by_phone.{ph}.{param}")
-                except ValueError as e:
-                    raise FileFormatError(str(e), path=str(path)) from e
-                _check(int(tree.feature.max()) < len(names), path,
-                       f"trees.by_phone.{ph}.{param}: feature index out of range")
-                trees[(ph, param)] = tree
-    return TargetsModel(phones=phones, trees=trees,
+    tr = d.get("trees") or {}
+    _check(isinstance(tr, dict), path, "trees: must be an object")
+    trees = _tree_set(tr, "trees", feature_names(lang), inv, lang, path) if tr else {}
+    energy = tr.get("energy")
+    energy_trees = (_tree_set(energy, "trees.energy", feature_names(lang, energy=True), inv, lang, path)
+                    if energy else {})
+    return TargetsModel(phones=phones, trees=trees, energy_trees=energy_trees,
                         knot_rel=float(settings.get("knot_rel", 0.5)), **common)
+
+
+def _tree_set(tr: Mapping, where: str, names: tuple[str, ...], inv: set, lang: str,
+              path: Path) -> dict:
+    _check(tr.get("features") == list(names), path,
+           f"{where}.features: the feature set differs from this version's; retrain the model")
+    out = {}
+    for ph, byp in (tr.get("by_phone") or {}).items():
+        _check(ph in inv, path, f"{where}.by_phone.{ph}: not a {lang} phone")
+        for param, t in byp.items():
+            _check(param in _PIDX, path, f"{where}.by_phone.{ph}.{param}: unknown parameter")
+            try:
+                tree = Tree.from_json(t, where=f"{where}.by_phone.{ph}.{param}")
+            except ValueError as e:
+                raise FileFormatError(str(e), path=str(path)) from e
+            _check(int(tree.feature.max()) < len(names), path,
+                   f"{where}.by_phone.{ph}.{param}: feature index out of range")
+            out[(ph, param)] = tree
+    return out
 
 
 def save_model(model: Model, path: "str | os.PathLike") -> None:

@@ -17,7 +17,9 @@ Questions (features), per segment:
   that spreads from the nearest rounded vowel ("okna": /n/'s nearest fixed left
   phone for protrusion is /o/).
 
-Acoustic energy (DESIGN §5.2) is not used yet: models are text-only.
+* acoustic energy at the target point (``energy_db``: RMS over 20 ms in dB
+  below the utterance's loudest frame), only when audio exists; a model
+  trained with energy also holds an energy-free tree set for text-only use.
 
 Training (``train_trees``, scikit-learn imported inside it only):
 ``DecisionTreeRegressor(min_samples_leaf=5)`` grown once on all samples of a
@@ -38,7 +40,8 @@ import numpy as np
 from ..phones import info, inventory
 from . import targets as tg
 
-__all__ = ["CONTEXT_CLASSES", "PARAM_FEATURES", "feature_names", "features", "Tree", "Forest",
+__all__ = ["CONTEXT_CLASSES", "PARAM_FEATURES", "ENERGY_FEATURE", "feature_names", "features",
+           "energy_db", "Tree", "Forest",
            "pruning_sequence", "predict_path", "train_tree", "train_trees"]
 
 # Neighbour classes asked about (DESIGN §5.2), as predicates on fapstream.phones.PhoneInfo.
@@ -51,17 +54,43 @@ CONTEXT_CLASSES: Mapping[str, Callable] = {
 }
 PARAM_FEATURES = ("fixed_left_target", "fixed_left_dist_ms", "fixed_right_target",
                   "fixed_right_dist_ms")
+ENERGY_FEATURE = "energy_db"
 _FAR_MS = 10_000.0  # distance when no fixed phone exists on that side
+_ENERGY_WIN_S = 0.020  # RMS window centred on the target point
+_ENERGY_FLOOR_DB = -80.0
 _EDGE = "$"  # the context beyond the utterance edges
 
 
-def feature_names(lang: str) -> tuple[str, ...]:
+def feature_names(lang: str, energy: bool = False) -> tuple[str, ...]:
+    """Names of the feature columns; the energy column, when used, comes last."""
     inv = inventory(lang)
     names = [f"left={p}" for p in inv] + [f"right={p}" for p in inv]
     for side in ("left", "right"):
         names += [f"{side}_{c}" for c in CONTEXT_CLASSES]
     names += ["dur_ms", "left_dur_ms", "right_dur_ms"]
-    return tuple(names) + PARAM_FEATURES
+    return tuple(names) + PARAM_FEATURES + ((ENERGY_FEATURE,) if energy else ())
+
+
+def energy_db(audio, times_s: np.ndarray) -> np.ndarray:
+    """RMS energy (dB) in 20 ms around each time, relative to the loudest such window.
+
+    ``audio`` is a ``fapstream.utterance.AudioClip`` (channels averaged); 0 dB =
+    the loudest 20 ms of the clip, floored at -80 dB. numpy only.
+    """
+    x = audio.samples.astype(np.float64)
+    if x.ndim == 2:
+        x = x.mean(axis=1)
+    half = max(1, int(round(_ENERGY_WIN_S * audio.rate / 2)))
+    c = np.concatenate([[0.0], np.cumsum(x * x)])
+    def rms(centres):
+        a = np.clip(centres - half, 0, x.shape[0])
+        b = np.clip(centres + half, 0, x.shape[0])
+        return np.sqrt((c[b] - c[a]) / np.maximum(b - a, 1))
+    ref = rms(np.arange(half, max(x.shape[0] - half, half + 1), half)).max() if x.size else 0.0
+    e = rms(np.rint(np.asarray(times_s) * audio.rate).astype(np.int64))
+    with np.errstate(divide="ignore"):
+        db = 20 * np.log10(np.maximum(e, 1e-12) / max(ref, 1e-12))
+    return np.clip(db, _ENERGY_FLOOR_DB, 0.0)
 
 
 _CACHE: dict = {}
@@ -82,10 +111,12 @@ def _lang_tables(lang: str):
 
 
 def features(lang: str, phones: Sequence[str], start_ns: np.ndarray, dur_ns: np.ndarray,
-             param_idx: Sequence[int]) -> np.ndarray:
+             param_idx: Sequence[int], energy: np.ndarray | None = None) -> np.ndarray:
     """Feature tensor (S, len(param_idx), F) for the segments of one utterance.
 
-    ``param_idx`` are indices into ``ARTIC_PARAMS``; F = ``len(feature_names(lang))``.
+    ``param_idx`` are indices into ``ARTIC_PARAMS``; ``energy`` (S,) the
+    ``energy_db`` at each segment's target point, or None for text only;
+    F = ``len(feature_names(lang, energy is not None))``.
     """
     inv, index, classes, tgt, dom = _lang_tables(lang)
     try:
@@ -111,8 +142,11 @@ def features(lang: str, phones: Sequence[str], start_ns: np.ndarray, dur_ns: np.
     common[:, -2] = ldur
     common[:, -1] = rdur
     P = len(param_idx)
-    out = np.empty((S, P, common.shape[1] + len(PARAM_FEATURES)))
+    F = common.shape[1] + len(PARAM_FEATURES)
+    out = np.empty((S, P, F + (energy is not None)))
     out[:, :, :common.shape[1]] = common[:, None, :]
+    if energy is not None:
+        out[:, :, F] = np.asarray(energy, dtype=np.float64)[:, None]
     ar = np.arange(S)
     for j, q in enumerate(param_idx):
         m = dom[idx, q]
@@ -122,10 +156,10 @@ def features(lang: str, phones: Sequence[str], start_ns: np.ndarray, dur_ns: np.
         ri = np.concatenate([ri[1:], [S]]) if S else ri
         hasl, hasr = li >= 0, ri < S
         lic, ric = np.clip(li, 0, max(S - 1, 0)), np.clip(ri, 0, max(S - 1, 0))
-        out[:, j, -4] = np.where(hasl, tgt[idx[lic], q], 0.0)
-        out[:, j, -3] = np.where(hasl, centre - centre[lic], _FAR_MS)
-        out[:, j, -2] = np.where(hasr, tgt[idx[ric], q], 0.0)
-        out[:, j, -1] = np.where(hasr, centre[ric] - centre, _FAR_MS)
+        out[:, j, F - 4] = np.where(hasl, tgt[idx[lic], q], 0.0)
+        out[:, j, F - 3] = np.where(hasl, centre - centre[lic], _FAR_MS)
+        out[:, j, F - 2] = np.where(hasr, tgt[idx[ric], q], 0.0)
+        out[:, j, F - 1] = np.where(hasr, centre[ric] - centre, _FAR_MS)
     return out
 
 

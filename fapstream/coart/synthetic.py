@@ -8,7 +8,10 @@
   the nearest rounded vowel (u ú o ó) within ``SPREAD_MS`` of it; **reduction**:
   a vowel's opening (lip_open, jaw) shrinks in proportion to its duration
   below ``FULL_OPEN_MS`` — joined by monotone Hermite interpolation at 100 Hz
-  plus noise. The trees must discover both.
+  plus noise. The trees must discover both. With ``emphasis=True`` each vowel
+  is also stressed or not at random (opening × 1 or × ``UNSTRESSED``), which
+  only the audio shows (a tone whose level follows the stress): the energy
+  feature's test.
 """
 from __future__ import annotations
 
@@ -16,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..utterance import Utterance
+from ..utterance import AudioClip, Utterance
 from ..wire import Segment
 from . import cm as cmm
 from . import targets as tg
@@ -28,6 +31,8 @@ __all__ = ["CMTruth", "cm_corpus", "targets_corpus", "SPREAD", "SPREAD_MS", "FUL
 SPREAD = 0.7
 SPREAD_MS = 250.0
 FULL_OPEN_MS = 120.0
+UNSTRESSED = 0.5
+_AUDIO_RATE = 8000
 _CONS = ("p", "t", "k", "s", "n", "l", "m", "d", "v", "j")
 _VOWELS = ("a", "e", "i", "o", "u", "A", "U")
 _ROUNDED = {"o", "u", "O", "U"}
@@ -87,7 +92,8 @@ def _knots(lang: str, phones: list[str], dur_ms: np.ndarray, params) -> np.ndarr
 
 
 def targets_corpus(n_sentences: int, *, seed: int = 0, params=("lip_open", "protrusion"),
-                   rate_hz: float = 100.0, noise: float = 0.01) -> tuple[list[Recording], list[np.ndarray]]:
+                   rate_hz: float = 100.0, noise: float = 0.01,
+                   emphasis: bool = False) -> tuple[list[Recording], list[np.ndarray]]:
     """(recordings, true knot values per recording (S, P)) in Czech."""
     rng = np.random.default_rng(seed)
     recs, truths = [], []
@@ -101,6 +107,19 @@ def targets_corpus(n_sentences: int, *, seed: int = 0, params=("lip_open", "prot
                         (rng.uniform(50, 180) if p in _VOWELS else rng.uniform(50, 110))
                         for p in phones])
         K = _knots("cs", phones, dur, params)
+        audio = None
+        if emphasis:
+            stress = np.where([p in _VOWELS for p in phones],
+                              rng.choice([1.0, UNSTRESSED], len(phones)), 0.0)
+            for j, q in enumerate(params):
+                if q in ("lip_open", "jaw"):
+                    K[:, j] = np.where(stress > 0, K[:, j] * stress, K[:, j])
+            level = np.where(stress > 0, 12000.0 * stress, np.where(
+                [p == "$" for p in phones], 0.0, 1500.0))
+            n_samp = np.rint(dur / 1e3 * _AUDIO_RATE).astype(int)
+            env = np.repeat(level, n_samp)
+            tt = np.arange(env.shape[0]) / _AUDIO_RATE
+            audio = AudioClip(np.rint(env * np.sin(2 * np.pi * 200 * tt)).astype(np.int16), _AUDIO_RATE)
         start = np.concatenate([[0.0], np.cumsum(dur)[:-1]])
         centre = start + dur / 2
         x = np.concatenate([[0.0], centre, [start[-1] + dur[-1]]]) / 1e3
@@ -114,7 +133,7 @@ def targets_corpus(n_sentences: int, *, seed: int = 0, params=("lip_open", "prot
         for s in segs:
             fixed.append(Segment(phone=s.phone, start_ns=t0, dur_ns=s.dur_ns))
             t0 += s.dur_ns
-        recs.append(Recording(f"synthetic_{i:04d}", Utterance("cs", tuple(fixed)), t,
-                              {q: z[:, j] for j, q in enumerate(params)}))
+        recs.append(Recording(f"synthetic_{i:04d}", Utterance("cs", tuple(fixed), None, audio), t,
+                              {q: z[:, j] for j, q in enumerate(params)}, audio=audio))
         truths.append(K)
     return recs, truths

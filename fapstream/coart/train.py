@@ -20,7 +20,7 @@ from . import cm as cmm
 from . import targets as tg
 from .data import Recording
 from .model import CMModel, TargetsModel
-from .selection import features, train_tree
+from .selection import energy_db, features, train_tree
 
 __all__ = ["measured_params", "split", "train_cm", "train_targets", "knot_samples"]
 
@@ -110,14 +110,19 @@ def _unit_means(sentences, U, fallback):
     return np.where(n > 0, s / np.maximum(n, 1), fallback)
 
 
-def knot_samples(rec: Recording, lang: str, params: Sequence[str], knot_rel: float):
-    """Per segment: phones, feature tensor (S, P, F) and labels (S, P) at the knot point."""
+def knot_samples(rec: Recording, lang: str, params: Sequence[str], knot_rel: float,
+                 energy: bool = False):
+    """Per segment: phones, feature tensor (S, P, F) and labels (S, P) at the knot point.
+
+    ``energy`` adds the ``energy_db`` column from ``rec.audio``.
+    """
     segs = rec.utterance.segments
     start = np.array([s.start_ns for s in segs], dtype=np.int64)
     dur = np.array([s.dur_ns for s in segs], dtype=np.int64)
     pidx = [ARTIC_PARAMS.index(p) for p in params]
-    X = features(lang, [s.phone for s in segs], start, dur, pidx)
     tk = (start + knot_rel * dur) / 1e9
+    e = energy_db(rec.audio, tk) if energy else None
+    X = features(lang, [s.phone for s in segs], start, dur, pidx, e)
     Y = np.full((len(segs), len(params)), np.nan)
     for j, p in enumerate(params):
         y = rec.tracks.get(p)
@@ -131,15 +136,10 @@ def knot_samples(rec: Recording, lang: str, params: Sequence[str], knot_rel: flo
     return [s.phone for s in segs], X, Y
 
 
-def train_targets(recordings: Iterable[Recording], lang: str, *, params: Sequence[str] | None = None,
-                  folds: int = 10, knot_rel: float = 0.5, seed: int = 0,
-                  progress: Callable[[int], None] | None = None) -> TargetsModel:
-    """One pruned tree per (phone, parameter); returns a ``TargetsModel``."""
-    recs = list(recordings)
-    params = tuple(params or measured_params(recs))
+def _tree_set(recs, lang, params, knot_rel, energy, folds, seed, progress):
     buckets: dict = defaultdict(lambda: ([], []))
     for rec in recs:
-        phones, X, Y = knot_samples(rec, lang, params, knot_rel)
+        phones, X, Y = knot_samples(rec, lang, params, knot_rel, energy)
         for j, p in enumerate(params):
             for k, ph in enumerate(phones):
                 if np.isfinite(Y[k, j]):
@@ -155,6 +155,31 @@ def train_targets(recordings: Iterable[Recording], lang: str, *, params: Sequenc
         infos[f"{ph}/{p}"] = info
         if progress is not None:
             progress(1)
-    return TargetsModel(lang, phones=dict(means), trees=trees, knot_rel=knot_rel, params=params,
+    return trees, dict(means), infos
+
+
+def train_targets(recordings: Iterable[Recording], lang: str, *, params: Sequence[str] | None = None,
+                  folds: int = 10, knot_rel: float = 0.5, seed: int = 0, energy: bool | None = None,
+                  progress: Callable[[int], None] | None = None) -> TargetsModel:
+    """One pruned tree per (phone, parameter); returns a ``TargetsModel``.
+
+    ``energy`` (default: when every recording has audio) also trains the tree
+    set with the acoustic-energy feature; the energy-free set is always trained,
+    for text-only synthesis.
+    """
+    recs = list(recordings)
+    params = tuple(params or measured_params(recs))
+    if energy is None:
+        energy = bool(recs) and all(r.audio is not None for r in recs)
+    elif energy and any(r.audio is None for r in recs):
+        raise ValueError("energy=True needs audio for every recording (a .wav beside each)")
+    trees, means, infos = _tree_set(recs, lang, params, knot_rel, False, folds, seed, progress)
+    energy_trees, e_infos = {}, {}
+    if energy:
+        energy_trees, _, e_infos = _tree_set(recs, lang, params, knot_rel, True, folds, seed, progress)
+    return TargetsModel(lang, phones=means, trees=trees, energy_trees=energy_trees, knot_rel=knot_rel,
+                        params=params,
                         trained_on={"sentences": len(recs), "trees": len(trees),
-                                    "leaves": int(sum(i["leaves"] for i in infos.values()))})
+                                    "leaves": int(sum(i["leaves"] for i in infos.values())),
+                                    "energy_trees": len(energy_trees),
+                                    "energy_leaves": int(sum(i["leaves"] for i in e_infos.values()))})

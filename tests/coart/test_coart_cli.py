@@ -47,6 +47,9 @@ def test_train_evaluate_visemes_on_the_mocha_sentence(shared, tmp_path, capsys):
         model = json.loads(out.read_text())
         assert model["format"] == "fapstream-model" and model["kind"] == kind and model["lang"] == "en"
         assert "lip_open" in model["params"] and "lip_width" not in model["params"]
+        if kind == "targets":  # the sentence's .wav gives the energy tree set too
+            assert model["trees"]["energy"]["features"][-1] == "energy_db"
+            assert set(model["trees"]["energy"]["by_phone"]) == set(model["trees"]["by_phone"])
     capsys.readouterr()
     assert main(["evaluate", "--data", mocha, "--model", str(tmp_path / "cm.json"),
                  "--model", str(tmp_path / "targets.json"), "--model", "cm", "--json"]) == 0

@@ -24,6 +24,7 @@ def test_mocha_sentence(mocha_dir):
     ap = rec.tracks["lip_open"]
     assert 15 < np.nanmin(ap) < 18 and 27 < np.nanmax(ap) < 31
     assert "lip_width" not in rec.tracks  # no lip-corner sensor
+    assert rec.audio.rate == 16000 and 2.2 < rec.audio.duration_ns / 1e9 < 2.25  # the .wav beside it
     # the lips open more in "easy" (ii) than they are in "f"
     seg = {s.phone: s for s in rec.utterance.segments}
     at = lambda s: np.nanmean(ap[(rec.t_s >= s.start_ns / 1e9) & (rec.t_s < s.end_ns / 1e9)])

@@ -10,6 +10,7 @@ from fapstream.coart import selection as sel
 from fapstream.coart import synthetic as sy
 from fapstream.coart import train
 from fapstream.coart.model import TargetsModel, load, save_model
+from fapstream.utterance import Utterance
 
 
 def _data(seed, n=300, f=6):
@@ -106,3 +107,29 @@ def test_trees_discover_the_coarticulation_effects(tmp_path):
     again = load(tmp_path / "t.json")
     for r in te[:5]:
         np.testing.assert_array_equal(again.knots(r.utterance), model.knots(r.utterance))
+
+
+def test_energy_trees_use_the_audio_and_text_only_falls_back(tmp_path):
+    """Stress shows only in the audio: the energy tree set must use it."""
+    recs, truths = sy.targets_corpus(260, seed=8, params=("lip_open",), emphasis=True)
+    tr, te, te_truth = recs[:220], recs[220:], truths[220:]
+    model = train.train_targets(tr, "cs", params=("lip_open",))
+    assert model.energy_trees and model.trees
+    col = ARTIC_PARAMS.index("lip_open")
+
+    def rmse(utts):
+        return float(np.sqrt(np.mean(np.concatenate(
+            [(model.knots(u)[:, col] - K[:, 0]) ** 2 for u, K in zip(utts, te_truth)]))))
+
+    with_audio = rmse([r.utterance for r in te])
+    text_only = rmse([Utterance("cs", r.utterance.segments) for r in te])
+    print(f"\nknot RMSE lip_open with stress in the audio: energy trees {with_audio:.4f}, "
+          f"text-only trees {text_only:.4f}")
+    assert with_audio < 0.5 * text_only
+    save_model(model, tmp_path / "e.json")
+    again = load(tmp_path / "e.json")
+    assert set(again.energy_trees) == set(model.energy_trees)
+    u = te[0].utterance
+    np.testing.assert_array_equal(again.knots(u), model.knots(u))
+    np.testing.assert_array_equal(again.knots(Utterance("cs", u.segments)),
+                                  model.knots(Utterance("cs", u.segments)))

@@ -87,13 +87,22 @@ def test_synthesis_imports_neither_sklearn_nor_scipy(tmp_path):
     from fapstream.coart import synthetic as sy, train
     from fapstream.coart.model import save_model
 
-    recs, _ = sy.targets_corpus(40, seed=1)
-    save_model(train.train_targets(recs, "cs", params=("lip_open",), folds=3), tmp_path / "t.json")
+    recs, _ = sy.targets_corpus(40, seed=1, emphasis=True)
+    model = train.train_targets(recs, "cs", params=("lip_open",), folds=3)
+    assert model.energy_trees  # synthesis below uses them (the utterance has audio)
+    save_model(model, tmp_path / "t.json")
     code = (
         "import sys, json\n"
+        "import numpy as np\n"
         "from fapstream import synthesize\n"
+        "from fapstream.frontend import text_to_utterance\n"
+        "from fapstream.utterance import AudioClip, Utterance\n"
+        "u = text_to_utterance('Dobrý den')\n"
+        "n = u.duration_ns * 8000 // 10**9\n"
+        "ua = Utterance('cs', u.segments, u.text, AudioClip((np.arange(n) % 50 * 300).astype(np.int16), 8000))\n"
         "for m in ('targets', 'cm', sys.argv[1]):\n"
-        "    a = synthesize('Dobrý den', model=m); a.frames; list(a.messages())\n"
+        "    for x in ('Dobrý den', ua):\n"
+        "        a = synthesize(x, model=m); a.frames; list(a.messages())\n"
         "print(json.dumps(sorted(k for k in sys.modules if k.split('.')[0] in ('sklearn', 'scipy'))))\n"
     )
     out = subprocess.run([sys.executable, "-c", code, str(tmp_path / "t.json")],
