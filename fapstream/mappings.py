@@ -197,6 +197,7 @@ class ArkitMap:
         self._pinv = np.linalg.pinv(self._A)
         self._H = self._A.T @ self._A
         self._pattern_cache: dict[tuple, np.ndarray] = {}
+        self._pattern_hits: dict[tuple, int] = {}
         # Bounds of each axis value: pos weight <= 1, neg weight <= 1.
         self._lo = np.array([-a.neg_scale if a.neg is not None else 0.0 for a in self._axes])
         self._hi = np.ones(len(self._axes))
@@ -314,8 +315,10 @@ class ArkitMap:
             hit = rows[ok]
             x[hit] = np.clip(cand[ok], lo, hi)
             todo[hit] = False
+            self._pattern_hits[pat] = self._pattern_hits.get(pat, 0) + len(hit)
 
-        for pat in list(self._pattern_cache):
+        # most used patterns first: they settle most rows, so later tries are small
+        for pat in sorted(self._pattern_cache, key=lambda p_: -self._pattern_hits.get(p_, 0)):
             rows = np.flatnonzero(todo)
             if not rows.size:
                 break
@@ -329,6 +332,7 @@ class ArkitMap:
             try_pattern(pat, np.flatnonzero(todo))  # also caches the pattern
         if len(self._pattern_cache) > 512:  # keep memory bounded on odd streams
             self._pattern_cache.clear()
+            self._pattern_hits.clear()
         return x
 
     def _bounded(self, b: np.ndarray, x0: np.ndarray | None = None) -> np.ndarray:

@@ -301,7 +301,7 @@ class MappedDriver(Driver):
         self._sources = [(i, r.source) for i, r in enumerate(rules) if r.source is not None]
 
     def weights(self, batch: FrameBatch) -> np.ndarray:
-        from fapstream.mappings import ARKIT_SHAPES, arkit_map, oculus_to_mpeg4, viseme_to_vrm
+        from fapstream.mappings import ARKIT_SHAPES, arkit_map, mpeg4_to_vrm, oculus_to_mpeg4
 
         n = len(batch)
         out = np.zeros((n, len(self.blend_shapes)))
@@ -317,9 +317,11 @@ class MappedDriver(Driver):
         for i, (src, key) in self._sources:
             if src == "arkit":
                 out[:, i] = ark[:, idx[key]]
-            elif src == "vrm":
-                out[:, i] = [viseme_to_vrm(v)[key] if d else 0.0
-                             for v, d in zip(batch.viseme, batch.driven[:, 0])]
+            elif src == "vrm":  # shape = blend/63 · V(s1) + (1 - blend/63) · V(s2)
+                table = np.array([mpeg4_to_vrm(v).get(key, 0.0) for v in range(15)])
+                s1, s2, b = batch.viseme.T
+                a = b / 63.0
+                out[:, i] = np.where(batch.driven[:, 0], a * table[s1] + (1 - a) * table[s2], 0.0)
             else:
                 target = oculus_to_mpeg4(key)
                 s1, s2, b = batch.viseme.T
