@@ -357,6 +357,23 @@ class CartoonFace:
             if p[1] > box[1] - 0.5 * step and box[0] - step < p[0] < box[2] + step:
                 continue  # the box boundary takes over below
             anchors.append(p)
+        # static cells around each eye and brow (a forehead row, a row under the
+        # eyes, the nose bridge, beside the outer corners), so a blink or a brow
+        # raise moves its own cell, not the whole upper face
+        lid_low = max(float(annotation.eyes[sd]["lower"][1]) for sd in ("right", "left"))
+        x_r = float(min(annotation.brows["right"][:, 0].min(), annotation.eyes["right"]["outer"][0]))
+        x_l = float(max(annotation.brows["left"][:, 0].max(), annotation.eyes["left"]["outer"][0]))
+        span = x_l - x_r
+        for x in np.arange(x_r - 0.12 * span, x_l + 0.12 * span + 1e-9, step):
+            anchors.append(np.array([x, brow_top - 0.9 * ens0]))
+            y_under = min(lid_low + 0.35 * ens0, box[1] - 0.5 * step)
+            anchors.append(np.array([x, y_under]))
+        for sd, sign in (("right", -1.0), ("left", 1.0)):
+            e = annotation.eyes[sd]
+            anchors.append(e["outer"] + np.array([sign * 0.12 * span, 0.0]))
+        y_eye = float(eyes_c[1])
+        for y in np.arange(y_eye, min(lid_low + 0.35 * ens0, box[1] - 0.5 * step), step):
+            anchors.append(np.array([float(eyes_c[0]), y]))
         # the head region (head rotation fades out at 1.35 radii): static points on
         # that outer ring keep the background out of the warp when the head turns
         head_c = np.array([eyes_c[0], 0.5 * (brow_top + chin[1])])
@@ -484,6 +501,13 @@ class CartoonFace:
                 for fp, wgt in zip(ids, wk):
                     if wgt:
                         drive(vi, fp, wgt)
+            # the lid crease follows its brow by half (the lid skin stretches over both)
+            b = annotation.brows[side]
+            for vi in eye_lids[side]["crease"]:
+                u = (V[vi, 0] - b[0, 0]) / (b[2, 0] - b[0, 0])  # 0 inner .. 1 outer
+                for fp, wgt in zip(ids, _hat_weights(float(np.clip(u, 0, 1)), (0.0, 0.5, 1.0))):
+                    if wgt:
+                        drive(vi, fp, 0.5 * wgt)
         # the jaw carries the chin region: free points below the lower lip inside the
         # mouth-and-chin box follow FAP 3 with a smooth weight (1 under the lip and
         # at the chin, fading to 0 at the box sides and bottom), as a rigid jaw would
@@ -569,6 +593,8 @@ class CartoonFace:
         self._A = np.zeros((len(self.triangles), 3, 2))
         self._A_identity = np.zeros((len(self.triangles), 3, 2))
         self._A_identity[:, 0, 0] = self._A_identity[:, 1, 1] = 1.0
+        self._pxf = (np.arange(h * w) % w).astype(np.float32)
+        self._pyf = (np.arange(h * w) // w).astype(np.float32)
         self._px = (np.arange(h * w) % w).astype(np.float64)
         self._py = (np.arange(h * w) // w).astype(np.float64)
         self._picture_open = float(np.max(m["inner_lower"][:, 1] - m["inner_upper"][:, 1])) >= 1.0
@@ -688,9 +714,8 @@ class CartoonFace:
         A[:] = self._A_identity
         if np.any(ok):
             A[mt[ok]] = np.linalg.solve(Qh[ok], S[ok])  # [x y 1] @ A = source
-        w = self.shape[1]
-        px = (region % w).astype(np.float32)
-        py = (region // w).astype(np.float32)
+        px = self._pxf[region]
+        py = self._pyf[region]
         is_hole = self.hole[t]
         flat = out.reshape(-1, 3)
         if np.any(is_hole):
@@ -698,9 +723,11 @@ class CartoonFace:
             ts, pxs, pys, dst = t[sel], px[sel], py[sel], region[sel]
         else:
             ts, pxs, pys, dst = t, px, py, region
-        Af = A[ts].astype(np.float32)
-        sx = pxs * Af[:, 0, 0] + pys * Af[:, 1, 0] + Af[:, 2, 0]
-        sy = pxs * Af[:, 0, 1] + pys * Af[:, 1, 1] + Af[:, 2, 1]
+        # six per-triangle coefficients, gathered per pixel (float32 is exact to
+        # ~1e-4 px at 16k px, far below what bilinear sampling resolves)
+        c = A.reshape(-1, 6).astype(np.float32).T[:, ts]
+        sx = pxs * c[0] + pys * c[2] + c[4]
+        sy = pxs * c[1] + pys * c[3] + c[5]
         flat[dst] = sample_bilinear(self.image, sx, sy)
         if np.any(is_hole):
             hp = region[is_hole]
