@@ -133,7 +133,8 @@ class RigFace:
             if m == skin:
                 joints, w = (HEAD, JAW), np.asarray(b.jaw_weight, np.float32)
             elif m in rigid:
-                joints, w = ((TONGUE,) if "tongue" in m else (JAW,)), None
+                is_tongue = getattr(face, "roles", {}).get(m) == "tongue" or "tongue" in m
+                joints, w = ((TONGUE,) if is_tongue else (JAW,)), None
             elif m in eye_mesh:
                 joints, w = (eye_mesh[m],), None
             else:
@@ -161,7 +162,7 @@ class RigFace:
                 f"blendshapes={len(self.shape_faps)})")
 
     def _joint_positions(self) -> np.ndarray:
-        tongue = next((p.points.mean(axis=0) for p in self.meshes if "tongue" in p.name), self.jaw_pivot)
+        tongue = next((p.points.mean(axis=0) for p in self.meshes if TONGUE in p.joints), self.jaw_pivot)
         pos = np.zeros((len(JOINTS), 3))
         pos[HEAD] = self.head_pivot
         pos[JAW] = self.jaw_pivot
@@ -252,13 +253,22 @@ class RigFace:
                 return False
         return True
 
+    def meters_per_unit(self) -> float:
+        """From the face folder's manifest ``units`` (m, cm, mm); the default face is in metres."""
+        units = "m"
+        folder = getattr(self.face, "path", None)
+        if folder is not None and (Path(folder) / "face.json").is_file():
+            import json
+
+            units = json.loads((Path(folder) / "face.json").read_text()).get("units", "m")
+        return {"m": 1.0, "cm": 0.01, "mm": 0.001}.get(units, 1.0)
+
     # -------------------------------------------------------------- authoring
     def author(self, stage: Any, out_path: Path) -> tuple[Driver, Any]:
         p = pxr()
         Sdf, UsdGeom, UsdSkel, Vt, Gf = p.Sdf, p.UsdGeom, p.UsdSkel, p.Vt, p.Gf
         UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.y)
-        units = {"m": 1.0, "cm": 0.01, "mm": 0.001}.get(getattr(self.face, "units", "m"), 1.0)
-        UsdGeom.SetStageMetersPerUnit(stage, units)
+        UsdGeom.SetStageMetersPerUnit(stage, self.meters_per_unit())
         root = UsdSkel.Root.Define(stage, "/Face")
         stage.SetDefaultPrim(root.GetPrim())
         skel = UsdSkel.Skeleton.Define(stage, "/Face/Skel")
