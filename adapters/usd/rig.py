@@ -256,11 +256,13 @@ class RigFace:
     def meters_per_unit(self) -> float:
         """From the face folder's manifest ``units`` (m, cm, mm); the default face is in metres."""
         units = "m"
-        folder = getattr(self.face, "path", None)
-        if folder is not None and (Path(folder) / "face.json").is_file():
+        where = getattr(self.face, "path", None)
+        manifest = None if where is None else (Path(where) if Path(where).is_file()
+                                               else Path(where) / "face.json")
+        if manifest is not None and manifest.is_file():
             import json
 
-            units = json.loads((Path(folder) / "face.json").read_text()).get("units", "m")
+            units = json.loads(manifest.read_text(encoding="utf-8")).get("units", "m")
         return {"m": 1.0, "cm": 0.01, "mm": 0.001}.get(units, 1.0)
 
     # -------------------------------------------------------------- authoring
