@@ -77,7 +77,7 @@ JAW_PIVOT = (0.0, -0.004, 0.004)   # near the temporomandibular joint, in front 
 HEAD_PIVOT = (0.0, -0.060, -0.025)  # 7.1, top of the spine
 
 _SKIN = (0.93, 0.76, 0.64)
-_LIP = (0.80, 0.43, 0.43)
+_LIP = (0.78, 0.40, 0.40)
 _HAIR = (0.20, 0.12, 0.07)
 _BROW = (0.26, 0.16, 0.10)
 
@@ -181,7 +181,7 @@ def _lid_surface(x, y, z):
         inside = rho2 < EYE_R ** 2
         zs = EYE_Z + np.sqrt(np.clip(EYE_R ** 2 - rho2, 0, None))
         lid = zs + LID_GAP + 0.0015 * np.clip(rho2 / EYE_R ** 2, 0, 1)
-        z = np.where(inside & (np.abs(dx) < EYE_R * 1.1), np.maximum(z, lid), z)
+        z = np.where(inside & (np.abs(dx) < EYE_R * 1.1) & (z > 0), np.maximum(z, lid), z)
     return z
 
 
@@ -289,7 +289,7 @@ def _build_skin(n_rows=104, n_cols=96):
     # eye lens: shift rows near the eye line in s so the slit copies open into an almond
     ds_dy = 1.0 / np.gradient(_surface(s_rows, np.full_like(s_rows, 0.42))[1], s_rows)[r_e]
     xa = _surface(S, A)[0]
-    lens = _lens(np.abs(xa[r_e]))                            # per column on the eye row
+    lens = _lens(np.abs(xa[r_e])) * (np.cos(a_cols) > 0.2)   # per column on the eye row (front only)
     eye_cols = np.where((np.abs(xa[r_e]) > EYE_INNER_X) & (np.abs(xa[r_e]) < EYE_OUTER_X)
                         & (np.cos(a_cols) > 0))[0]
     K = 0.013                                                # compression reach (m)
@@ -395,8 +395,8 @@ def _skin_colors(V, info):
     lip *= front * (ax < MOUTH_CORNER_X + 0.002)
     col = col * (1 - lip[:, None]) + lip[:, None] * np.array(_LIP)
     # nostrils: dark under the nose tip
-    nos = np.exp(-(((ax - 0.0075) / 0.0035) ** 2 + ((y + 0.0215) / 0.0022) ** 2)) * (z > 0.09)
-    col *= (1 - 0.55 * nos)[:, None]
+    nos = np.exp(-(((ax - 0.0070) / 0.0030) ** 2 + ((y + 0.0222) / 0.0018) ** 2)) * (z > 0.09)
+    col = col * (1 - 0.6 * nos)[:, None] + 0.6 * nos[:, None] * np.array([0.35, 0.18, 0.15])
     # brows
     u, yc, th = _brow_line(ax)
     brow = _smooth(th * 0.5 + 0.0014, th * 0.5 - 0.0010, np.abs(y - yc)) * _smooth(0.009, 0.014, ax) \
@@ -413,7 +413,8 @@ def _skin_colors(V, info):
     ca = np.cos(a)
     y_hair = np.interp(ca, [-1.0, -0.3, 0.05, 0.35, 0.75, 1.0],
                        [-0.050, -0.045, 0.030, 0.052, 0.074, 0.079])
-    hair = _smooth(-0.004, 0.006, y - y_hair) * _smooth(-0.066, -0.056, y)
+    soft = 0.004 + 0.010 * np.clip((0.6 - ca) / 0.9, 0, 1)
+    hair = _smooth(-soft, soft, y - y_hair) * _smooth(-0.066, -0.056, y)
     rng = np.random.default_rng(7)
     shade = 1 + 0.10 * (rng.random(len(V)) - 0.5)
     col = col * (1 - hair[:, None]) + hair[:, None] * np.array(_HAIR) * shade[:, None]
@@ -476,7 +477,7 @@ def _tongue():
     n_u, n_v = 26, 25   # along (back -> tip), across (right -> left)
     L, Wd, H = 0.046, 0.021, 0.0075
     z_tip = 0.0765
-    y_top = Y_MOUTH - 0.0060
+    y_top = Y_MOUTH - 0.0032
     u = np.linspace(0, 1, n_u)       # 0 back (root), 1 tip
     v = np.linspace(-1, 1, n_v)
     top, bot = [], []
