@@ -173,10 +173,12 @@ class TargetsModel(Model):
                 continue
             c = seg.start_ns + seg.dur_ns / 2
             half = min(hold / 2, 0.45 * seg.dur_ns)
-            if r == "neutral":
+            value = vals[k]
+            if r == "neutral":  # whatever a trained "$" learnt, its knots are the rest face
                 half = max(half, min(seg.dur_ns / 2 - 150e6, 0.45 * seg.dur_ns))
+                value = np.zeros(_P)
             xs += [c - half, c + half]
-            ys += [vals[k], vals[k]]
+            ys += [value, value]
         end = max(float(utt.duration_ns), xs[-1] + 1.0)
         xs.append(end)
         ys.append(np.zeros(_P))

@@ -9,6 +9,7 @@ from fapstream import synthesize
 from fapstream.artic import ARTIC_PARAMS, PARAM_RANGES
 from fapstream.coart import neutral_ramp, targets as tg
 from fapstream.coart.invariants import (FV_MIN_OPEN, MAX_RATE, hold_window, neutral_window)
+from fapstream.coart.model import CMModel, TargetsModel
 from fapstream.phones import inventory
 
 from coart_helpers import utt
@@ -89,11 +90,32 @@ def check_invariants(anim):
                                              step * np.abs(nt - t[i]).min()) * (1 - 1e-5) - 1e-9
 
 
-@pytest.mark.parametrize("model", ["targets", "cm"])
-@settings(max_examples=60)
+def _random_cm(lang, seed):
+    """A CM model with arbitrary trained-looking parameters: the rules must hold anyway."""
+    rng = np.random.default_rng(seed)
+    phones = {ph: {p: {"T": float(rng.uniform(*PARAM_RANGES[p])), "alpha": float(rng.uniform(0.1, 5)),
+                       "theta_back": float(rng.uniform(3, 80)), "theta_fwd": float(rng.uniform(3, 80))}
+                   for p in ARTIC_PARAMS} for ph in inventory(lang)}
+    return CMModel(lang, phones=phones)
+
+
+def _random_targets(lang, seed):
+    rng = np.random.default_rng(seed)
+    phones = {ph: {p: float(rng.uniform(*PARAM_RANGES[p])) for p in ARTIC_PARAMS}
+              for ph in inventory(lang)}
+    return TargetsModel(lang, phones=phones)
+
+
+MODELS = {"targets": {"cs": "targets", "en": "targets"}, "cm": {"cs": "cm", "en": "cm"},
+          "cm-random": {lang: _random_cm(lang, 1) for lang in ("cs", "en")},
+          "targets-random": {lang: _random_targets(lang, 2) for lang in ("cs", "en")}}
+
+
+@pytest.mark.parametrize("model", list(MODELS))
+@settings(max_examples=50)
 @given(u=utterances(), fps=st.integers(25, 100), rate=st.floats(0.5, 2.0))
 def test_invariants_hold(model, u, fps, rate):
-    anim = synthesize(u, fps=fps, model=model, rate=rate)
+    anim = synthesize(u, fps=fps, model=MODELS[model][u.lang], rate=rate)
     check_invariants(anim)
     assert len(anim.frames) == len(anim.artic)
 
