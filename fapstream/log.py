@@ -264,26 +264,34 @@ def _is_end(topic_b: bytes, payload: bytes) -> bool:
 
 
 def _send_ns(msg: Any, lead_ns: int) -> int:
-    """When a producer would send *msg*: frames/audio ``lead_ns`` before their pts."""
+    """When a producer would send *msg*: frames, audio and ends ``lead_ns`` before their pts."""
     if isinstance(msg, (Frame, Audio, End)):
-        return max(0, msg.pts_ns - lead_ns)
+        return msg.pts_ns - lead_ns
     if isinstance(msg, UtteranceMsg):
-        return max(0, msg.start_pts_ns - lead_ns)
-    return msg.pts_ns
+        return msg.start_pts_ns - lead_ns
+    return msg.pts_ns  # hello, heartbeat: stamped when sent
 
 
 def encode_messages(messages: Iterable[Any], writer: LogWriter, *, lead_ns: int = 100_000_000) -> int:
-    """Write synthesized/imported messages as a log, each stamped with the time a
-    producer would have sent it (``pts_ns - lead_ns`` for frames and audio)."""
+    """Write synthesized or imported messages as a log; returns the records written.
+
+    Each record is stamped with the time a producer would have sent it
+    (``pts_ns - lead_ns`` for frames, audio and ends, ``pts_ns`` for hellos),
+    plus *lead_ns*, so a stream whose first frame has ``pts_ns = 0`` still gets
+    non-negative stamps; replay only uses the differences. A ``Hello`` sets the
+    lead for the messages after it.
+    """
     from .wire import Encoder, channel_of, topic
 
     enc = Encoder()
+    offset_ns = lead_ns
     n = 0
     for msg in messages:
         lead = getattr(msg, "lead_ns", None)
-        if lead is not None:  # a Hello sets the lead for what follows
+        if lead is not None:
             lead_ns = lead
-        writer.write(_send_ns(msg, lead_ns), topic(msg.stream, channel_of(msg)), enc.encode(msg))
+        writer.write(max(0, _send_ns(msg, lead_ns) + offset_ns), topic(msg.stream, channel_of(msg)),
+                     enc.encode(msg))
         n += 1
     return n
 
@@ -331,5 +339,4 @@ def import_fap(fap_path: str | Path, log_path: str | Path, *, stream: str = "def
 
     fapfile = read_fap(fap_path)
     with LogWriter(log_path, endpoint=f"file:{Path(fap_path).name}") as writer:
-        return encode_messages(fapfile.to_messages(stream=stream, start_pts_ns=lead_ns), writer,
-                               lead_ns=lead_ns)
+        return encode_messages(fapfile.to_messages(stream=stream), writer, lead_ns=lead_ns)

@@ -194,7 +194,11 @@ class Producer:
     # -- control operations (library API; the REP socket maps onto these) --
     def say(self, text: str, lang: str = "cs", *, rate: float | None = None, voice: str | None = None,
             interrupt: bool = False) -> OkSay:
-        """Queue *text* (synthesized now, so errors come back here); returns its utt and start."""
+        """Queue *text* (synthesized now, so errors come back here); returns its utt and start.
+
+        *rate* is the speaking rate (0.5..2.0); *voice* is accepted as the
+        protocol allows it, but the built-in front ends have one voice each.
+        """
         anim = self._synthesize(text, lang=lang, rate=1.0 if rate is None else rate)
         return self._enqueue(anim.utterance, anim.frames, anim.audio, interrupt)
 

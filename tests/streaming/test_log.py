@@ -173,7 +173,8 @@ def test_encode_messages_stamps_send_times(tmp_path):
         encode_messages([hello, *frames], w)
     _, recs = read_log(tmp_path / "s.faplog")
     recs = list(recs)
-    assert [r.recv_ns for r in recs] == [0] + [f.pts_ns - 50_000_000 for f in frames]
+    # send times (pts - lead, the hello at its pts), all shifted by the default 100 ms offset
+    assert [r.recv_ns for r in recs] == [100_000_000] + [f.pts_ns - 50_000_000 + 100_000_000 for f in frames]
     assert list(read_messages(tmp_path / "s.faplog")) == [hello, *frames]
 
 
