@@ -440,12 +440,17 @@ class Producer:
                         break
                     due = min(due, until_ns)
                 wait_ns = max(0, min(due - now, _MAX_WAIT_NS))
-                if self._sleep is None:
-                    self.poll_control(-(-wait_ns // 1_000_000))
-                else:
+                if self._sleep is not None:
                     self.poll_control(0)
                     if wait_ns:
                         self._sleep(wait_ns / 1e9)
+                elif self._ctl is not None and wait_ns >= 1_000_000:
+                    # whole ms on the control socket (floor: never wake late), the rest below
+                    self.poll_control(wait_ns // 1_000_000)
+                else:
+                    self.poll_control(0)
+                    if wait_ns:
+                        time.sleep(wait_ns / 1e9)
         finally:
             if self._stop:
                 self.shutdown()
