@@ -3,10 +3,10 @@
 It follows the Consumer protocol (``open(hello)``, ``apply(frame)``,
 ``on_event(event)``, ``close()``): the stage is created when the ``Hello``
 arrives (its ``fps`` becomes ``timeCodesPerSecond``), every frame becomes a
-time sample, and the file is saved every ``save_every_s`` seconds of the
-injected clock (checked on every frame and every event, heartbeats included,
-when something new is pending) and at ``close()`` — crash-safe, because each save replaces the
-file atomically. A ``Lost`` event (the producer fell silent) adds a rest-pose
+time sample in the in-memory stage as it arrives, and the file is saved
+every ``save_every_s`` seconds of the injected clock (checked on every frame
+and every event, heartbeats included, when something new is there) and at
+``close()`` — crash-safe, because each save replaces the file atomically. A ``Lost`` event (the producer fell silent) adds a rest-pose
 sample one frame after the last one, so the face relaxes as it would live.
 """
 from __future__ import annotations
@@ -79,6 +79,7 @@ class UsdConsumer:
         self.frames = 0
         self._closed = False
         self._hello: Hello | None = None
+        self._saved_samples = 0
 
     def __repr__(self) -> str:
         state = "closed" if self._closed else ("open" if self.writer else "waiting for hello")
@@ -103,6 +104,10 @@ class UsdConsumer:
             raise ConfigError("UsdConsumer.apply before open(hello): the fps is not known yet")
         self.writer.add(frame)
         self.frames += 1
+        if self._save_every_ns is not None:
+            # live: the sample goes into the stage now (writer.stage is current);
+            # the one-shot write_usd path (no periodic saves) batches at close
+            self.writer.flush()
         self._maybe_save()
 
     def _maybe_save(self) -> None:
@@ -110,8 +115,9 @@ class UsdConsumer:
             return
         now = self._clock()
         if now - self._last_save_ns >= self._save_every_ns:
-            if self.writer.pending:
+            if self.writer.samples > self._saved_samples:
                 self.writer.save()
+                self._saved_samples = self.writer.samples
             self._last_save_ns = now
 
     def on_event(self, event: Any) -> None:
@@ -119,21 +125,25 @@ class UsdConsumer:
             return
         # Events keep arriving while the producer is idle (heartbeats every
         # 250 ms), so the last frames of an utterance reach the disk on time.
-        self._maybe_save()
         if isinstance(event, Lost):
             if self.writer.last_tc is not None:
                 self.writer.add_rest(self.writer.last_tc + 1)
+                if self._save_every_ns is not None:
+                    self.writer.flush()
         elif isinstance(event, Hello) and self._hello is not None:
             if event.fps != self._hello.fps:
                 log.warning("%s: stream fps changed from %s to %s; time codes keep %s",
                             self.path, self._hello.fps, event.fps, self._hello.fps)
+        self._maybe_save()
 
     def save(self) -> Path | None:
         """Save now (None before ``open``)."""
         if self.writer is None:
             return None
         self._last_save_ns = self._clock()
-        return self.writer.save()
+        path = self.writer.save()
+        self._saved_samples = self.writer.samples
+        return path
 
     def close(self) -> None:
         if self._closed:
