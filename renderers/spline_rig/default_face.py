@@ -71,6 +71,8 @@ EYE_OUTER_X = 0.0465     # outer eye corner 3.7/3.12 |x|
 LID_UP = 0.0052          # upper lid edge above EYE_Y at the middle of the opening
 LID_DOWN = 0.0044        # lower lid edge below EYE_Y
 LID_GAP = 0.0011         # lid skin in front of the eyeball surface
+PUPIL_ANGLE = 0.17       # pupil and iris edges: polar angle (rad) from the eyeball's front pole
+IRIS_ANGLE = 0.50
 Y_SUBNASALE = -0.0255    # 9.15, bottom of the nose
 Y_NOSE_TIP = -0.0105     # 9.3
 JAW_PIVOT = (0.0, -0.004, 0.004)   # near the temporomandibular joint, in front of the ear
@@ -533,7 +535,7 @@ def _eye(side):
     V, F, theta = _sphere(30, 36, lat_bumps=((0.0, 0.6, 4.0),))
     V = V * EYE_R + np.array([side * EYE_X, EYE_Y, EYE_Z])
     F = _orient_outward(V, F)
-    pupil, iris = 0.17, 0.50
+    pupil, iris = PUPIL_ANGLE, IRIS_ANGLE
     col = np.empty((len(V), 4), np.float32)
     iris_col = np.array([0.28, 0.42, 0.52])
     t = theta
@@ -766,8 +768,10 @@ def build(n_rows: int = 104, n_cols: int = 96) -> DefaultFace:
                                  "2.13", "2.14", "9.1", "9.2"],
                 "radius": 0.07},
         "head": {"pivot": list(HEAD_PIVOT)},
-        "eyes": {"left": {"mesh": "eye_l", "center": [EYE_X, EYE_Y, EYE_Z], "radius": EYE_R},
-                 "right": {"mesh": "eye_r", "center": [-EYE_X, EYE_Y, EYE_Z], "radius": EYE_R}},
+        "eyes": {"left": {"mesh": "eye_l", "center": [EYE_X, EYE_Y, EYE_Z], "radius": EYE_R,
+                          "pupil_angle": PUPIL_ANGLE, "iris_angle": IRIS_ANGLE},
+                 "right": {"mesh": "eye_r", "center": [-EYE_X, EYE_Y, EYE_Z], "radius": EYE_R,
+                           "pupil_angle": PUPIL_ANGLE, "iris_angle": IRIS_ANGLE}},
     }
     return DefaultFace(meshes=meshes, colors=mesh_colors, manifest=manifest)
 

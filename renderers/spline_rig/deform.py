@@ -16,7 +16,9 @@ for a (68,) vector of FAP values (index = FAP - 1, in FAP units):
    moving back; FAP 14 thrust and FAP 15 shift as a translation) carries the lower teeth and tongue rigidly and the skin by
    its jaw weights; eyelid skin is kept outside the eyeballs;
 4. eyeballs rotate about their centres (FAPs 23-26: yaw + = left, pitch + =
-   down, AU = 1e-5 rad) and move forward (27/28, ES);
+   down, AU = 1e-5 rad) and move forward (27/28, ES); pupils dilate (29/30:
+   the pupil's diameter grows by value x IRISD) where the face gives the
+   pupil and iris angles;
 5. the head rotation (48 pitch + = down, 49 yaw + = left, 50 roll + = right)
    turns everything about the head pivot (FP 7.1).
 
@@ -149,10 +151,20 @@ class Rig:
             d = np.linalg.norm(Vs - c, axis=1)
             lid = np.where(d < 2.0 * R)[0]
             clear = float(np.min(d[lid]) - R) if lid.size else 0.0
-            self._eyes[side] = dict(mesh=e["mesh"], center=c, radius=R, lid=lid,
-                                    clear=max(0.0, min(clear, 0.1 * R)),
-                                    yaw=23 if side == "left" else 24, pitch=25 if side == "left" else 26,
-                                    thrust=27 if side == "left" else 28)
+            info = dict(mesh=e["mesh"], center=c, radius=R, lid=lid,
+                        clear=max(0.0, min(clear, 0.1 * R)),
+                        yaw=23 if side == "left" else 24, pitch=25 if side == "left" else 26,
+                        thrust=27 if side == "left" else 28, dilate=29 if side == "left" else 30)
+            if "pupil_angle" in e and "iris_angle" in e:
+                # pupil dilation moves the vertices inside the iris along the sphere
+                loc = self._rest[e["mesh"]].astype(float) - c
+                r_ = np.linalg.norm(loc, axis=1)
+                th = np.arccos(np.clip(loc[:, 2] / np.maximum(r_, 1e-12), -1, 1))
+                sel = np.where(th < float(e["iris_angle"]))[0]
+                info.update(iris_idx=sel, iris_r=r_[sel], iris_th=th[sel],
+                            iris_phi=np.arctan2(loc[sel, 1], loc[sel, 0]),
+                            pupil_angle=float(e["pupil_angle"]), iris_angle=float(e["iris_angle"]))
+            self._eyes[side] = info
         self._normals = {k: VertexNormals(F, len(V)) for k, (V, F) in f.meshes.items()}
 
     # -------------------------------------------------------------- pieces
@@ -230,9 +242,13 @@ class Rig:
         for side, e in self._eyes.items():
             c = e["center"] + np.array([0.0, 0.0, fap[e["thrust"] - 1] * self.fapu["ES"]])
             yaw, pitch = fap[e["yaw"] - 1] * AU_RAD, fap[e["pitch"] - 1] * AU_RAD
-            if yaw or pitch or c[2] != e["center"][2]:
+            dil = fap[e["dilate"] - 1]
+            if yaw or pitch or c[2] != e["center"][2] or (dil and "iris_idx" in e):
                 R = rotation((0, 1, 0), yaw) @ rotation((1, 0, 0), pitch)
                 Ve = self._rest[e["mesh"]] - e["center"].astype(np.float32)
+                if dil and "iris_idx" in e:
+                    Ve = Ve.copy()
+                    Ve[e["iris_idx"]] = self._dilate(e, dil)
                 out[e["mesh"]] = (Ve @ R.T.astype(np.float32) + c).astype(np.float32)
             # eyelids slide over the eyeball instead of sinking into it
             skin = out[self._skin]
@@ -252,6 +268,15 @@ class Rig:
             for name in out:
                 out[name] = (out[name] - hp) @ Rt + hp
         return out
+
+    def _dilate(self, e: dict, value: float) -> np.ndarray:
+        """Iris-disc vertices (local to the eye centre) with the pupil diameter grown by value x IRISD."""
+        p0, pi = e["pupil_angle"], e["iris_angle"]
+        p1 = float(np.clip(p0 + 0.5 * value * self.fapu["IRISD"] / e["radius"], 0.3 * p0, 0.9 * pi))
+        th = e["iris_th"]
+        th2 = np.where(th < p0, th * (p1 / p0), p1 + (th - p0) * (pi - p1) / (pi - p0))
+        r, ph = e["iris_r"], e["iris_phi"]
+        return np.stack([r * np.sin(th2) * np.cos(ph), r * np.sin(th2) * np.sin(ph), r * np.cos(th2)], 1)
 
     def normals(self, mesh: str, vertices: np.ndarray) -> np.ndarray:
         """Unit vertex normals (n, 3) float32 of *mesh* posed as *vertices*."""

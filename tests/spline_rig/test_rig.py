@@ -220,6 +220,21 @@ def test_eyeball_rotation_moves_the_pupil(rig):
     assert p[0] > p0[0] and p[1] < p0[1]
 
 
+def test_pupil_dilation(rig):
+    f = np.zeros(68)
+    f[28] = 400    # dilate_l_pupil
+    out = rig.deform(f)
+    e = rig.face.eyes["left"]
+    V0, V1 = rig.face.meshes["eye_l"][0], out["eye_l"]
+    c = np.asarray(e["center"])
+    th0 = np.arccos(np.clip((V0 - c)[:, 2] / np.linalg.norm(V0 - c, axis=1), -1, 1))
+    ring = np.where(np.abs(th0 - e["pupil_angle"]) < 0.03)[0]
+    grow = np.linalg.norm((V1 - c)[ring, :2], axis=1) - np.linalg.norm((V0 - c)[ring, :2], axis=1)
+    assert grow.min() > 0.3 * 0.5 * 400 * rig.fapu["IRISD"]
+    assert np.allclose(np.linalg.norm(V1 - c, axis=1), np.linalg.norm(V0 - c, axis=1), rtol=1e-5)
+    assert np.array_equal(out["eye_r"], rig.face.meshes["eye_r"][0])
+
+
 def test_tongue_faps_move_the_tongue(rig):
     f = np.zeros(68)
     f[43] = 400   # raise_tongue_tip
