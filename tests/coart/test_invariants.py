@@ -11,6 +11,8 @@ from fapstream.coart import neutral_ramp, targets as tg
 from fapstream.coart.invariants import (FV_MIN_OPEN, MAX_RATE, hold_window, neutral_window)
 from fapstream.coart.model import CMModel, TargetsModel
 from fapstream.phones import inventory
+from fapstream.utterance import Utterance
+from fapstream.wire import Segment
 
 from coart_helpers import utt
 
@@ -32,7 +34,14 @@ def utterances(draw):
     inner = [draw(st.sampled_from(extra)) if draw(st.booleans()) else p for p in inner]
     phones = (["$"] if draw(st.booleans()) else []) + inner + (["$"] if draw(st.booleans()) else [])
     durs = draw(st.lists(st.integers(15, 400), min_size=len(phones), max_size=len(phones)))
-    return utt(lang, phones, durs)
+    # sometimes silence not covered by any segment: before the first one, between two
+    gaps = draw(st.lists(st.sampled_from([0, 0, 0, 30, 120]), min_size=len(phones), max_size=len(phones)))
+    segs, t = [], 0
+    for p, d, g in zip(phones, durs, gaps):
+        t += g * 1_000_000
+        segs.append(Segment(phone=p, start_ns=t, dur_ns=d * 1_000_000))
+        t += d * 1_000_000
+    return Utterance(lang, tuple(segs))
 
 
 def _in(t, lo, hi):
