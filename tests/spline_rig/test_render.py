@@ -186,3 +186,38 @@ def test_cli_render_errors(tmp_path, capsys):
     assert "exactly one source" in capsys.readouterr().err
     assert main(["view", "Ahoj"]) == 1
     assert "no display" in capsys.readouterr().err
+
+
+def test_renders_a_live_stream(tmp_path, rig):
+    """--listen: frames from a running producer over loopback ZeroMQ, until its 'end'."""
+    import argparse
+    import threading
+
+    from fapstream.client import Client
+    from fapstream.consumer import feed
+    from fapstream.producer import Producer
+    from fapstream.renderers.spline_rig.render import RigRenderer
+    from fapstream.sources import add_source_arguments, open_source
+    from fapstream.synth import synthesize
+    from fapstream.wire import Hello
+
+    p = Producer("tcp://127.0.0.1:0", "tcp://127.0.0.1:0", synthesize=synthesize)
+    t = threading.Thread(target=p.run, daemon=True)
+    try:
+        t.start()
+        ap = argparse.ArgumentParser()
+        add_source_arguments(ap)
+        it = open_source(ap.parse_args(["--listen", p.pub_endpoint]))
+        first = next(it)
+        while not isinstance(first, Hello):
+            first = next(it)
+        with Client(p.ctl_endpoint) as c:
+            c.say("ahoj")
+        out = tmp_path / "live.mp4"
+        with RigRenderer(out, rig=rig, size=SIZE) as r:
+            n = feed(r, [first, *it])
+        assert n > 5 and r.frames_written >= n
+        assert _probe(out)[1]
+    finally:
+        p.stop()
+        t.join(5)
