@@ -55,7 +55,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _progress(messages, enabled: bool):
     if not enabled:
         return messages
-    from tqdm import tqdm
+    try:
+        from tqdm import tqdm
+    except ImportError:  # the progress extra is optional
+        return messages
 
     return tqdm(messages, unit="msg", desc="cartoon", leave=False)
 

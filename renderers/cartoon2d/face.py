@@ -18,8 +18,8 @@
    their outer-lip copies 51, 52, 55-58), so FAP values are applied relative to
    a closed neutral mouth and a frame equal to ``pose`` reproduces the picture.
 4. **Driver**: every vertex displacement is linear in the 68 FAP values
-   (``FAP x FAPU x direction``, spread along the lip contours by hat functions
-   between the feature points, the jaw carrying the lower lip and chin), then
+   (``FAP x FAPU x direction``, spread along the lip contours by a natural
+   cubic spline through the feature points, the jaw carrying the lower lip and chin), then
    a harmonic interpolation (a Laplace solve over the mesh, baked into one
    matrix) spreads the motion of the driven vertices to the free ones.
 
@@ -93,7 +93,7 @@ class Cavity:
     tongue: tuple[int, int, int] = (196, 82, 92)
     upper_teeth_edge: float = 0.10   # below the contact line
     lower_teeth_edge: float = 0.14   # below the contact line, riding on the jaw (overbite)
-    tongue_top: float = 0.30         # tongue surface below the contact line at rest
+    tongue_top: float = 0.06         # tongue surface below the contact line at rest (+ 0.85 jaw)
     teeth_span: tuple[float, float] = (0.14, 0.86)  # of the mouth width (u)
 
 
@@ -188,6 +188,17 @@ def _hat_weights(u: float, knots: tuple[float, ...]) -> np.ndarray:
             t = (u - a) / (b - a)
             w[k], w[k + 1] = 1 - t, t
             break
+    return w
+
+
+def _spline_weights(u: float, knots: tuple[float, ...]) -> np.ndarray:
+    """Weights of *u* over *knots* for a natural cubic spline through the knot values:
+    the lips bend smoothly between their feature points instead of in straight pieces."""
+    from scipy.interpolate import CubicSpline
+
+    basis = CubicSpline(np.asarray(knots), np.eye(len(knots)), bc_type="natural")
+    w = basis(float(np.clip(u, knots[0], knots[-1])))
+    w[np.abs(w) < 1e-12] = 0.0
     return w
 
 
@@ -469,7 +480,7 @@ class CartoonFace:
                     continue
                 seen.add(vi)
                 u = (pts[j, 0] - x0) / (x1 - x0)
-                for wk, (_, fp) in zip(_hat_weights(u, u_k), knots):
+                for wk, (_, fp) in zip(_spline_weights(u, u_k), knots):
                     if wk:
                         drive(vi, fp, wk)
                 # jaw carries the lower lip (corners by half)
@@ -765,7 +776,7 @@ class CartoonFace:
         teeth = np.array(cv.teeth, np.float32) * shade * gaps
         # tongue: a dome riding on the jaw, raised by FAPs 44 (tip) and 46 (body)
         raise_px = (0.6 * f[43] + 0.4 * f[45]) * self.fapu["MNS"]
-        tongue_y = yn + jaw_dy + cv.tongue_top * mns0 + 0.35 * mns0 * (2 * u - 1) ** 2 - raise_px
+        tongue_y = yn + 0.85 * jaw_dy + cv.tongue_top * mns0 + 0.3 * mns0 * (2 * u - 1) ** 2 - raise_px
         is_tongue = (y >= tongue_y)
         tshade = np.clip(0.75 + 0.25 * (y - tongue_y) / (0.2 * mns0), 0.75, 1.0)[:, None]
         col = np.where(is_tongue[:, None], np.array(cv.tongue, np.float32) * tshade, col)
