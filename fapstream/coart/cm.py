@@ -224,7 +224,7 @@ class FitResult:
 def fit_param(train: Sequence[Sentence], heldout: Sequence[Sentence], n_units: int, *,
               T0: np.ndarray, alpha0: np.ndarray, theta_b0: np.ndarray, theta_f0: np.ndarray,
               fixed_alpha: int | None, c: float = 1.0, round_nfev: int = 8,
-              max_rounds: int = 25, patience: int = 2,
+              max_rounds: int = 25, patience: int = 2, sparse: bool | None = None,
               progress: Callable[[int, float], None] | None = None) -> FitResult:
     """Fit one parameter's (T, α, θ←, θ→) per unit by least squares with early stopping.
 
@@ -232,7 +232,8 @@ def fit_param(train: Sequence[Sentence], heldout: Sequence[Sentence], n_units: i
     keep them. Each round runs ``least_squares`` for at most ``round_nfev``
     evaluations from the current point; the held-out RMSE after each round
     decides (best kept; stop after ``patience`` rounds without improvement or
-    when the optimiser converges).
+    when the optimiser converges). ``sparse`` forces the CSR Jacobian with LSMR
+    trust-region steps (default: when the dense one would exceed 4 M entries).
     """
     from scipy.optimize import least_squares
 
@@ -241,7 +242,8 @@ def fit_param(train: Sequence[Sentence], heldout: Sequence[Sentence], n_units: i
     U = n_units
     n_alpha = U - (fixed_alpha is not None)
     alpha_fixed_value = float(alpha0[fixed_alpha]) if fixed_alpha is not None else 1.0
-    sparse = t.shape[0] * (U + n_alpha + 2 * U) > 4_000_000
+    if sparse is None:  # a dense Jacobian up to 4 M entries, then CSR + LSMR steps
+        sparse = t.shape[0] * (U + n_alpha + 2 * U) > 4_000_000
 
     def unpack(x):
         T = x[:U]

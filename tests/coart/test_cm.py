@@ -93,3 +93,14 @@ def test_early_stopping_keeps_the_best_heldout_point():
                        round_nfev=1, max_rounds=40, patience=2)
     assert res.rounds == len(res.history) and res.rounds >= 2
     assert res.heldout_rmse == pytest.approx(min(res.history))
+
+
+def test_sparse_jacobian_path_recovers_too():
+    truth, sents = sy.cm_corpus(100, n_units=4, seed=21, noise=0.02)
+    U = truth.T.shape[0]
+    res = cm.fit_param(sents[:80], sents[80:], U, T0=np.zeros(U), alpha0=np.ones(U),
+                       theta_b0=np.full(U, 20.0), theta_f0=np.full(U, 20.0), fixed_alpha=0,
+                       sparse=True)
+    assert np.abs(res.T - truth.T).max() < 0.05
+    assert np.abs(res.theta_b / truth.theta_b - 1).max() < 0.10
+    assert res.heldout_rmse < 1.05 * 0.02
