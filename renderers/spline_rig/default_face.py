@@ -71,6 +71,7 @@ EYE_OUTER_X = 0.0465     # outer eye corner 3.7/3.12 |x|
 LID_UP = 0.0052          # upper lid edge above EYE_Y at the middle of the opening
 LID_DOWN = 0.0044        # lower lid edge below EYE_Y
 LID_GAP = 0.0011         # lid skin in front of the eyeball surface
+HAIR_THICKNESS = 0.0045  # hair stands off the scalp by this much
 PUPIL_ANGLE = 0.17       # pupil and iris edges: polar angle (rad) from the eyeball's front pole
 IRIS_ANGLE = 0.50
 Y_SUBNASALE = -0.0255    # 9.15, bottom of the nose
@@ -592,6 +593,10 @@ def build(n_rows: int = 104, n_cols: int = 96) -> DefaultFace:
     """
     V, F, info = _build_skin(n_rows, n_cols)
     colors, hair = _skin_colors(V, info)
+    # hair has volume: lift the hair region off the scalp (a soft ridge at the hairline)
+    out_dir = V - np.array([0.0, 0.0, -0.005])
+    out_dir /= np.maximum(np.linalg.norm(out_dir, axis=1), 1e-9)[:, None]
+    V = V + (HAIR_THICKNESS * hair)[:, None] * out_dir
     idx, r_m, r_e = info["idx"], info["r_m"], info["r_e"]
     mouth_cols, eye_cols = info["mouth_cols"], info["eye_cols"]
     lower_m, lower_e = info["lower_m"], info["lower_e"]
