@@ -93,3 +93,21 @@ def test_usage_errors(tmp_path, capsys):
     with pytest.raises(SystemExit) as e:
         main(["cartoon", "--bogus"])
     assert e.value.code == 2
+
+
+def test_example_script_runs(tmp_path):
+    import runpy
+    import sys
+
+    out = tmp_path / "astronaut.gif"
+    argv = sys.argv
+    sys.argv = ["cartoon_astronaut.py", str(out)]
+    try:
+        runpy.run_path(str(ASTRONAUT_JSON.parents[3] / "examples" / "cartoon_astronaut.py"),
+                       run_name="__main__")
+    finally:
+        sys.argv = argv
+    from PIL import Image
+
+    with Image.open(out) as im:
+        assert im.n_frames > 20
