@@ -59,6 +59,8 @@ def med(xs):
 
 
 def pct(xs, q):
+    if not xs:
+        return float("nan")
     xs = sorted(xs)
     return xs[min(len(xs) - 1, int(q / 100 * len(xs)))]
 
@@ -225,9 +227,11 @@ def _producer_proc(endpoint, seconds, fps, ready_subs, n_subs, texts_per_s=None)
     from fapstream.synth import synthesize
 
     p = Producer(endpoint, None, fps=fps, synthesize=synthesize)
-    for _ in range(200):
-        if p.publisher.wait_for_subscriber(50) and ready_subs.value >= n_subs:
+    for _ in range(400):  # the subscribers connect (XPUB reports one subscription per topic only)
+        if ready_subs.value >= n_subs:
             break
+        time.sleep(0.05)
+    p.publisher.wait_for_subscriber(5000)
     time.sleep(0.3)  # every subscription registered
     text = "Dobrý den, já jsem mluvící hlava a umím česky. Ahoj, jak se máš?"
     end = time.monotonic_ns() + int(seconds * 1e9)
