@@ -42,7 +42,7 @@ from .artic import ARTIC_PARAMS, TONGUE_PARAMS
 from .errors import DecodeError, FapStreamError, TransportError
 from .transport import DEFAULT_HWM, Publisher
 from .utterance import AudioClip, Utterance
-from .wire import (MAX_AUDIO_PCM, MAX_CONTROL_MESSAGE, REQUEST_DECODER, Audio, Cancel, Encoder, End,
+from .wire import (EVENT_DECODER, MAX_AUDIO_PCM, MAX_CONTROL_MESSAGE, REQUEST_DECODER, Audio, Cancel, Encoder, End,
                    ErrorReply, Frame, Heartbeat, Hello, OkCancel, OkPing, OkSay, OkStatus,
                    PhonemesReq, Ping, Say, Segment, Status, UtteranceMsg)
 
@@ -280,6 +280,7 @@ class Producer:
     def _enqueue(self, utterance: Utterance, frames: Sequence[Frame], audio: AudioClip | None,
                  interrupt: bool) -> OkSay:
         frames = list(frames)
+        self._check_utterance(utterance)
         period = self.frame_period_ns
         duration = max(utterance.duration_ns, (frames[-1].t_ns + period) if frames else 0,
                        audio.duration_ns if audio is not None else 0)
@@ -297,6 +298,17 @@ class Producer:
             self._start_next(self.clock())
         start = job.start_pts_ns if job.start_pts_ns >= 0 else est
         return OkSay(ok=True, utt=job.utt, start_pts_ns=start)
+
+    def _check_utterance(self, u: Utterance) -> None:
+        """Refuse now (an error reply) what subscribers would refuse later: too many segments,
+        too long a text, a bad language tag, an ``utterance`` event over 64 KiB."""
+        msg = UtteranceMsg(v=1, stream=self.stream, utt=2**64 - 1, lang=u.lang, text=u.text,
+                           segments=list(u.segments), start_pts_ns=2**63 - 1)
+        try:
+            EVENT_DECODER.decode(self._enc.encode(msg))  # the subscriber's own check
+        except (DecodeError, ValueError) as e:
+            raise ValueError(f"utterance would not reach subscribers ({len(u.segments)} segments): "
+                             f"{e}; split the text") from e
 
     def _estimate_start(self, job: _Job) -> int:
         t = max(self.clock() + self.lead_ns, self._current_end_pts())
@@ -410,7 +422,11 @@ class Producer:
         return s
 
     def _send(self, msg: Any) -> None:
-        self.publisher.send(msg)
+        try:
+            self.publisher.send(msg)
+        except ValueError:  # over the 64 KiB data limit: counted and logged, the stream goes on
+            self.errors += 1
+            log.exception("%s not sent", type(msg).__name__)
 
     # -- the service loop --
     def poll_control(self, timeout_ms: int = 0) -> int:

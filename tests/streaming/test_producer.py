@@ -217,6 +217,16 @@ def test_a_failing_synthesis_is_an_error_reply(rig):
     assert reply == {"ok": False, "error": "no words in '   '"}
 
 
+def test_an_utterance_subscribers_would_refuse_is_refused_up_front(rig):
+    segs = [{"phone": "a", "start_ns": i * 10**6, "dur_ns": 10**6} for i in range(1000)]
+    ok = msgpack.unpackb(rig.p.handle(_req(op="phonemes", lang="cs", segments=segs)))
+    assert ok["ok"] is True                                   # 1000 segments: the limit
+    text = "Dobrý den. " * 700                                # more than 1000 segments
+    reply = msgpack.unpackb(rig.p.handle(_req(op="say", text=text[:8192], lang="cs")))
+    assert reply["ok"] is False and "would not reach subscribers" in reply["error"]
+    assert rig.p.status().queue == []                         # the first one plays, nothing queued
+
+
 @pytest.fixture(scope="module")
 def lone_producer():
     p = Producer("tcp://127.0.0.1:0", None, synthesize=synthesize, clock=ManualClock())
@@ -258,6 +268,17 @@ def test_control_socket_round_trip_and_oversize(port):
             reply = msgpack.unpackb(c.request_raw(big))
             assert reply["ok"] is False and "exceeds" in reply["error"]
             assert c.cancel().ok
+        # over ZMQ_MAXMSGSIZE (16 MiB): libzmq drops that peer without a reply; the service goes on
+        import zmq
+        ctx = zmq.Context.instance()
+        rogue = ctx.socket(zmq.REQ)
+        rogue.linger = 0
+        rogue.connect(p.ctl_endpoint)
+        rogue.send(b"\x00" * (17 * 2**20))
+        assert not rogue.poll(500)
+        rogue.close(0)
+        with Client(p.ctl_endpoint, timeout_ms=5000) as c:
+            assert c.ping().ok
         p.stop()
         t.join(5)
         assert not t.is_alive() and p.closed
