@@ -16,7 +16,8 @@ of MW; **FAP 18 (depress_chin) moves the chin down for positive values**, the
 opposite of the MPEG-4 table ("up"), which our rig follows; FAPs 23-30 have
 no FAPU (translations of the iris corners: ``drive`` skips them unless
 ``no_fapu_scale`` is given); FAP 61/62 are spelled ``strecth_*``; the
-triangle winding is inconsistent, so the face renders double-sided; there are
+triangle winding is inconsistent, so ``face()`` re-winds it consistently (and renders
+double-sided, being an open mask); there are
 no teeth, tongue or eyeballs (those FAPs are disabled on ``face()``).
 The file is research test data: credit J. Ahlberg / ICG Linköping; do not
 redistribute it in a package.
@@ -134,7 +135,8 @@ class CandideModel:
                  if p in refs and len(self.fp_map[p]) == 1]
         pivot = (0.0, float(fps["9.15"][1]), float(fps["2.13"][2]))
         face = face_from_arrays(
-            name="CANDIDE-3", meshes={"skin": (self.vertices, self.faces)}, roles={"skin": "skin"},
+            name="CANDIDE-3", meshes={"skin": (self.vertices, consistent_winding(self.vertices, self.faces))},
+            roles={"skin": "skin"},
             fp_refs=refs, curves=curves,
             jaw={"pivot": pivot, "axis": (1.0, 0.0, 0.0), "rigid": [], "skin": "skin",
                  "jaw_points": jaw_pts, "fixed_points": fixed, "lower_lip_share": 0.8,
@@ -144,6 +146,22 @@ class CandideModel:
             mesh_material={"skin": "skin"}, path=self.path, source=str(self.path))
         face.double_sided = True  # type: ignore[attr-defined]  # inconsistent winding
         return face
+
+
+def consistent_winding(V: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """Triangles re-wound consistently (neighbours agree), facing +z (the mask looks forward).
+
+    CANDIDE-3's file has 29 directed edges used twice; without this its vertex
+    normals cancel and the lit face shows dark and white patches.
+    """
+    import trimesh
+    m = trimesh.Trimesh(np.asarray(V, float), np.asarray(F, np.int64), process=False)
+    trimesh.repair.fix_winding(m)
+    F2 = np.asarray(m.faces, dtype=np.int64)
+    n = np.cross(V[F2[:, 1]] - V[F2[:, 0]], V[F2[:, 2]] - V[F2[:, 0]])
+    if np.sum(n[:, 2]) < 0:
+        F2 = F2[:, [0, 2, 1]]
+    return F2
 
 
 _DEFAULT_MW0 = 0.0543   # the default face's mouth width (m): the curve table's radii are for it
