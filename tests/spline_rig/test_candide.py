@@ -76,3 +76,14 @@ def test_bad_wfm_names_the_line(tmp_path):
     p.write_text("# VERTEX LIST:\n1\n0 0 0\n# FACE LIST:\n1\n0 0 5\n")
     with pytest.raises(FileFormatError, match="face 0: vertex index out of range"):
         read_wfm(p)
+
+
+def test_face_rewinds_the_triangles_consistently(candide):
+    from collections import Counter
+    before = Counter(map(tuple, np.concatenate([candide.faces[:, [0, 1]], candide.faces[:, [1, 2]],
+                                                candide.faces[:, [2, 0]]]).tolist()))
+    assert max(before.values()) == 2                     # the file's quirk (29 directed edges twice)
+    F = candide.face().meshes["skin"][1]
+    after = Counter(map(tuple, np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]).tolist()))
+    assert max(after.values()) == 1
+    assert sorted(map(sorted, F.tolist())) == sorted(map(sorted, candide.faces.tolist()))
