@@ -236,7 +236,6 @@ class Forest:
         else:
             self.feature = self.left = self.right = np.zeros(0, dtype=np.int64)
             self.threshold = self.value = np.zeros(0)
-        self.depth_bound = off
 
     def evaluate(self, X: np.ndarray, roots: np.ndarray) -> np.ndarray:
         """Predictions for a (S, P) grid: ``X`` (S, P, F), ``roots`` (S, P) (-1 = none -> NaN)."""
@@ -353,7 +352,6 @@ def _export(left, right, feature, threshold, value, prune_at, alpha) -> Tree:
     keep_inner = lambda i: left[i] >= 0 and prune_at[i] > alpha
     old = [0]
     new_index = {0: 0}
-    rows = []
     q = 0
     while q < len(old):
         i = old[q]
@@ -371,7 +369,6 @@ def _export(left, right, feature, threshold, value, prune_at, alpha) -> Tree:
         if keep_inner(i):
             f[k], th[k] = feature[i], threshold[i]
             l[k], r[k] = new_index[left[i]], new_index[right[i]]
-    del rows
     return Tree(f, th, l, r, v)
 
 
@@ -414,9 +411,8 @@ def train_tree(X: np.ndarray, y: np.ndarray, *, folds: int = 10, min_samples_lea
         pred = predict_path(l, r, f, th, v, pr, X[te], alphas)
         err += ((pred - y[te][:, None]) ** 2).sum(axis=0)
     err /= n
-    best = int(np.argmin(err + 1e-12 * np.arange(alphas.size)[::-1]))  # ties -> larger alpha
-    # among equal errors prefer the simpler tree
-    best = int(np.flatnonzero(err <= err[best] + 1e-15).max())
+    # the lowest CV error; among equal errors the larger alpha (the simpler tree)
+    best = int(np.flatnonzero(err <= err.min() + 1e-15).max())
     tree = _export(L, Rr, F, Th, V, prune_full, alphas[best])
     return tree, {"alpha": float(alphas[best]), "samples": n,
                   "leaves": int((tree.left < 0).sum()), "cv_mse": float(err[best]),
