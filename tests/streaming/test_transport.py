@@ -228,3 +228,11 @@ def test_asyncio_subscriber_same_behaviour(port):
         pub.close()
 
     asyncio.run(main())
+
+
+def test_a_payload_over_64k_never_reaches_a_data_subscriber(pair):
+    pub, sub, _ = pair
+    pub.send(frame(0))
+    assert sub.recv(timeout_ms=2000) == frame(0)
+    pub.send_raw(b"s/frame", b"\x00" * (70 * 1024))   # ZMQ_MAXMSGSIZE: libzmq drops the connection
+    assert sub.recv(timeout_ms=300) is None and sub.malformed == 0
