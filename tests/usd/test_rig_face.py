@@ -280,3 +280,62 @@ def test_a_face_folder_works_like_the_default(tmp_path):
         stream="default", utt=0, seq=0, t_ns=0, pts_ns=0, wall_ns=0, fap={3: 300, 53: 80})],
         face=folder)
     assert res.frames == 1 and errors_of(validate(tmp_path / "folder.usda")) == []
+
+
+def saved_times(path) -> list:
+    """Time samples of the weights in the file on disk (empty when not there yet)."""
+    from pxr import Sdf
+
+    if not path.exists():
+        return []
+    layer = Sdf.Layer.OpenAsAnonymous(str(path))
+    return list(layer.ListTimeSamplesForPath("/Face/FapAnimation.blendShapeWeights"))
+
+
+def test_cli_live_ctrl_c_keeps_what_arrived(tmp_path, port):
+    """No 'end' comes; the periodic save happens while idle, and Ctrl-C (SIGINT)
+    stops the command, which saves again and exits 0."""
+    import signal
+
+    from fapstream.synth import synthesize
+    from fapstream.transport import Publisher
+
+    out = tmp_path / "cut.usda"
+    endpoint = f"tcp://127.0.0.1:{port}"
+    messages = [m for m in synthesize("Ahoj", lang="cs").messages() if type(m).__name__ != "End"]
+    with Publisher(endpoint) as pub:
+        proc = subprocess.Popen([sys.executable, "-m", "fapstream", "usd", "--listen", endpoint,
+                                 "-o", str(out), "--save-every", "0.2"],
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        try:
+            deadline = time.monotonic() + 30
+            while not pub.wait_for_subscriber(timeout_ms=200):
+                assert proc.poll() is None, proc.stderr.read()
+                assert time.monotonic() < deadline, "the subscriber never connected"
+            time.sleep(0.2)
+            for m in messages:
+                pub.send(m)
+            # the frames arrive; 750 ms of silence later the subscriber reports Lost,
+            # and that event's save timer writes the file: then interrupt
+            n_frames = sum(1 for m in messages if type(m).__name__ == "Frame")
+            while len(saved_times(out)) <= n_frames:
+                assert proc.poll() is None, proc.stderr.read()
+                assert time.monotonic() < deadline, "nothing was saved"
+                time.sleep(0.05)
+            proc.send_signal(signal.SIGINT)
+            _, err_s = proc.communicate(timeout=30)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    assert proc.returncode == 0, err_s
+    assert "(interrupted)" in err_s
+    stage = Usd.Stage.Open(str(out))
+    anim = UsdSkel.Animation(stage.GetPrimAtPath("/Face/FapAnimation"))
+    # every frame arrived; the silence afterwards (this bare publisher sends no
+    # heartbeats) is a Lost, which relaxed the face after them
+    n_frames = sum(1 for m in messages if type(m).__name__ == "Frame")
+    times = anim.GetBlendShapeWeightsAttr().GetTimeSamples()
+    assert times[:n_frames] == list(range(n_frames)) and len(times) > n_frames
+    for t in times[n_frames:]:
+        assert not np.any(np.array(anim.GetBlendShapeWeightsAttr().Get(t)))
