@@ -273,18 +273,19 @@ class CMModel(Model):
             if self.rules[idx[k]] != "neutral":
                 continue
             lo_ns, hi_ns = neutral_window(seg_.start_ns, seg_.dur_ns, fps)
-            w = np.zeros_like(t_s)
-            inside = (t_s * 1e9 >= (lo_ns if k else -np.inf)) & (t_s * 1e9 <= (hi_ns if k < n_seg - 1 else np.inf))
-            w[inside] = 1.0
+            r_lo = max(lo_ns - seg_.start_ns, self.RAMP_NS) if k else 0.0
+            r_hi = max(seg_.end_ns - hi_ns, self.RAMP_NS) if k < n_seg - 1 else 0.0
+            a, b = np.searchsorted(t_s, [(lo_ns - r_lo) / 1e9 if k else -np.inf,
+                                         (hi_ns + r_hi) / 1e9 if k < n_seg - 1 else np.inf])
+            tt = t_s[a:b] * 1e9  # only the frames this pause reaches: linear in the utterance
+            w = np.ones_like(tt)
             if k:
-                r = max(lo_ns - seg_.start_ns, self.RAMP_NS) / 1e9
-                d = np.clip((lo_ns / 1e9 - t_s) / r, 0.0, 1.0)
-                w = np.maximum(w, np.where(t_s * 1e9 < lo_ns, 1 - d * d * (3 - 2 * d), 0.0))
+                d = np.clip((lo_ns - tt) / r_lo, 0.0, 1.0)
+                w = np.minimum(w, 1 - d * d * (3 - 2 * d))
             if k < n_seg - 1:
-                r = max(seg_.end_ns - hi_ns, self.RAMP_NS) / 1e9
-                d = np.clip((t_s - hi_ns / 1e9) / r, 0.0, 1.0)
-                w = np.maximum(w, np.where(t_s * 1e9 > hi_ns, 1 - d * d * (3 - 2 * d), 0.0))
-            z *= (1.0 - w)[:, None]
+                d = np.clip((tt - hi_ns) / r_hi, 0.0, 1.0)
+                w = np.minimum(w, 1 - d * d * (3 - 2 * d))
+            z[a:b] *= (1.0 - w)[:, None]
         return z, self.T[idx, _PIDX["lower_lip_tuck"]]
 
     def table(self):
