@@ -18,7 +18,6 @@ import statistics
 import sys
 import time
 
-import numpy as np
 
 from fapstream import synthesize
 from fapstream.artic import ARTIC_PARAMS

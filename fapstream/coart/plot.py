@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..artic import ARTIC_PARAMS
-from . import cm as cmm
 from . import render
 from .model import CMModel, load_model
 

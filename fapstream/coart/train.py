@@ -17,7 +17,6 @@ import numpy as np
 from ..artic import ARTIC_PARAMS
 from ..phones import inventory
 from . import cm as cmm
-from . import targets as tg
 from .data import Recording
 from .model import CMModel, TargetsModel
 from .selection import energy_db, features, train_tree
