@@ -45,6 +45,9 @@ __all__ = ["Publisher", "Subscriber", "SubscriberCore", "load_key", "DEFAULT_HWM
 DEFAULT_HWM = 1000             # messages per subscriber pipe (~16 s at 60 fps): finite, never blocks
 LOST_AFTER_NS = 750_000_000    # DESIGN §6: 3 missed heartbeats (every 250 ms) = producer lost
 _SEQ_CHANNELS = ("frame", "audio")  # events carry no seq
+_RCVMORE = int(zmq.RCVMORE)    # plain ints: enum members cost a call each time they are used
+_NOBLOCK = int(zmq.NOBLOCK)
+_SNDMORE_NOBLOCK = int(zmq.SNDMORE | zmq.DONTWAIT)
 _DRAIN_EVERY = 256             # read XPUB subscription notices every N sends (cheap, bounded queue)
 
 
@@ -144,12 +147,12 @@ class Publisher:
             raise TransportError("publisher is closed")
         sock = self._sock
         try:
-            sock.send(topic_bytes, zmq.SNDMORE | zmq.DONTWAIT)
+            sock.send(topic_bytes, _SNDMORE_NOBLOCK)
         except zmq.Again:
             self.dropped += 1
             return False
         # the first frame passed the HWM check: libzmq keeps a multipart message whole
-        sock.send(payload, zmq.DONTWAIT)
+        sock.send(payload, _NOBLOCK)
         self.sent += 1
         self._n_since_drain += 1
         if self._n_since_drain >= _DRAIN_EVERY:
@@ -389,7 +392,7 @@ class Subscriber:
             if local is not None:
                 return local
             try:  # fast path: a message is waiting (no poller is built per call)
-                raw_topic = sock.recv(zmq.NOBLOCK)
+                raw_topic = sock.recv(_NOBLOCK)
             except zmq.Again:
                 raw_topic = None
             if raw_topic is not None:
@@ -410,14 +413,16 @@ class Subscriber:
                 wait_ms = min(wait_ms, -(-left_ns // 1_000_000))
 
     def _finish(self, raw_topic: bytes) -> Any | None:
-        sock = self._sock
-        if not sock.rcvmore:
+        # getsockopt with a plain int: the `rcvmore` attribute goes through pyzmq's
+        # option lookup and costs more than decoding the frame
+        get = self._sock.getsockopt
+        if not get(_RCVMORE):
             return self._core.on_raw([raw_topic])
-        payload = sock.recv()
-        if sock.rcvmore:  # more than two frames: read them all, count one malformed message
+        payload = self._sock.recv()
+        if get(_RCVMORE):  # more than two frames: read them all, count one malformed message
             parts = [raw_topic, payload]
-            while sock.rcvmore:
-                parts.append(sock.recv())
+            while get(_RCVMORE):
+                parts.append(self._sock.recv())
             return self._core.on_raw(parts)
         return self._core.on_message(raw_topic, payload)
 
