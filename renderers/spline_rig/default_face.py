@@ -51,8 +51,8 @@ _PROFILE = np.array([
     [0.500, 0.002, 0.089, -0.022, -0.094, 0.0755],
     [0.580, -0.026, 0.091, -0.046, -0.082, 0.0715],
     [0.640, -0.046, 0.091, -0.062, -0.070, 0.0665],
-    [0.700, -0.066, 0.087, -0.074, -0.060, 0.0595],
-    [0.760, -0.086, 0.078, -0.084, -0.053, 0.0505],
+    [0.700, -0.066, 0.087, -0.074, -0.060, 0.0615],
+    [0.760, -0.086, 0.078, -0.084, -0.053, 0.0525],
     [0.800, -0.097, 0.056, -0.092, -0.050, 0.0460],
     [0.850, -0.104, 0.034, -0.104, -0.046, 0.0430],
     [0.920, -0.140, 0.036, -0.140, -0.044, 0.0440],
@@ -136,7 +136,7 @@ def _brow_line(ax):
     """Brow centre height and thickness at |x| (m) along the brow (inner 0.012 -> outer 0.058)."""
     u = np.clip((ax - 0.012) / 0.046, 0, 1)
     yc = 0.0425 + 0.0085 * np.sin(np.pi * (0.15 + 0.75 * u)) - 0.003 * u
-    th = 0.0050 * (1 - 0.55 * u)
+    th = 0.0062 * (1 - 0.5 * u)
     return u, yc, th
 
 
@@ -411,6 +411,13 @@ def _skin_colors(V, info):
     lash[idx[r_e, info["eye_cols"]]] = 0.75
     lash[list(info["lower_e"].values())] = 0.45
     col = col * (1 - lash[:, None]) + lash[:, None] * np.array([0.15, 0.09, 0.07])
+    # upper-lid crease: a soft shadow arc above each eye opening
+    for side in (1, -1):
+        u = (side * x - EYE_INNER_X) / (EYE_OUTER_X - EYE_INNER_X)
+        arc = EYE_Y + LID_UP + 0.0032 + 0.0012 * np.sin(np.pi * np.clip(u, 0, 1))
+        crease = np.exp(-((y - arc) / 0.0011) ** 2) * np.clip(np.sin(np.pi * np.clip(u, 0, 1)), 0, 1) ** 0.7
+        crease *= (z > 0.05) * (side * x > 0)
+        col = col * (1 - 0.22 * crease[:, None]) + 0.22 * crease[:, None] * np.array([0.55, 0.38, 0.33])
     # hair: above a hairline that drops from the forehead to the nape
     a = np.arctan2(x, z)
     ca = np.cos(a)
