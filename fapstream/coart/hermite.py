@@ -37,7 +37,7 @@ def pchip_slopes(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     w2 = (hh[1:] + 2 * hh[:-1])
     dl, dr = delta[:-1], delta[1:]
     same = (np.sign(dl) * np.sign(dr)) > 0
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):  # tiny secants -> slope 0
         hm = (w1 + w2) / (w1 / dl + w2 / dr)
     d[1:-1] = np.where(same, hm, 0.0)
     d[0] = _end_slope(h[0], h[1], delta[0], delta[1])

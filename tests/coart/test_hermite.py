@@ -25,7 +25,9 @@ def test_pchip_interpolates_monotonically_like_scipy(k):
     lo = np.minimum(y[i], y[i + 1]) - 1e-12
     hi = np.maximum(y[i], y[i + 1]) + 1e-12
     assert np.all((z >= lo) & (z <= hi))
-    np.testing.assert_allclose(z, PchipInterpolator(x, y)(t), atol=1e-9)
+    with np.errstate(over="ignore"):  # scipy overflows on tiny secants the same way
+        ref = PchipInterpolator(x, y)(t)
+    np.testing.assert_allclose(z, ref, atol=1e-9)
 
 
 def test_pchip_vector_values_and_holds_outside():
