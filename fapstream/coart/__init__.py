@@ -20,6 +20,9 @@ Both go through ``invariants.enforce`` (p/b/m closure, f/v tuck, neutral after
 ``mapping``     artic -> FAP gain table, FAP 1 viseme, ``artic_to_frames``
 ``data``        MOCHA-TIMIT and CSV+TextGrid/.lab readers
 ``train`` / ``evaluate`` / ``plot`` / ``visemes``  offline tools (extras: train)
+``synthetic``   corpora with known answers (parameter recovery, tree tests)
+
+Docs: ``docs/coarticulation.md`` (models, shipped defaults, guarantees, figures).
 
 The one-call API is ``fapstream.synthesize`` (``fapstream.synth``).
 """
