@@ -285,3 +285,30 @@ def test_control_socket_round_trip_and_oversize(port):
     finally:
         p.stop()
         p.close()
+
+
+def test_espeak_audio_goes_out_on_the_audio_channel_in_sync(port):
+    clock = ManualClock()
+    p = Producer(f"tcp://127.0.0.1:{port}", None, synthesize=synthesize, clock=clock, sleep=clock.sleep,
+                 engine="espeak")
+    r = Rig.__new__(Rig)
+    r.clock, r.p, r.log = clock, p, []
+    r.sub = Subscriber(p.pub_endpoint, stream="default", clock=clock)
+    try:
+        assert p.publisher.wait_for_subscriber(5000)
+        ok = p.say("Dobrý den")
+        r.run_until(clock() + 2 * 10**9)
+        anim = synthesize("Dobrý den", engine="espeak")
+        audio = r.messages(Audio)
+        # espeak-ng is not bit-exact between runs (a sample more or less), so compare the shape
+        total = sum(len(a.pcm) for a in audio)
+        assert audio and abs(total - len(anim.audio.pcm())) <= 0.01 * total
+        samples = 0
+        for a in audio:   # contiguous chunks, each presented at its own media time
+            assert a.t_ns == samples * 10**9 // a.rate and a.pts_ns == ok.start_pts_ns + a.t_ns
+            assert a.rate == anim.audio.rate and a.channels == 1
+            samples += len(a.pcm) // 2
+        end = r.messages(End)[0]
+        assert end.pts_ns >= ok.start_pts_ns + samples * 10**9 // audio[0].rate  # end waits for the audio
+    finally:
+        r.close()
