@@ -312,3 +312,30 @@ def test_espeak_audio_goes_out_on_the_audio_channel_in_sync(port):
         assert end.pts_ns >= ok.start_pts_ns + samples * 10**9 // audio[0].rate  # end waits for the audio
     finally:
         r.close()
+
+
+def test_curve_encrypts_the_control_socket_too(tmp_path):
+    import threading
+
+    import zmq
+    import zmq.auth
+
+    from fapstream.client import Client
+    from fapstream.errors import TransportError
+    from fapstream.transport import load_key
+
+    if not zmq.has("curve"):
+        pytest.skip("libzmq without CurveZMQ")
+    public_file, secret_file = zmq.auth.create_certificates(str(tmp_path), "server")
+    p = Producer("tcp://127.0.0.1:0", "tcp://127.0.0.1:0", synthesize=synthesize,
+                 curve_secret_key=load_key(secret_file, secret=True))
+    t = threading.Thread(target=p.run, daemon=True)
+    t.start()
+    try:
+        with Client(p.ctl_endpoint, curve_server_key=load_key(public_file)) as c:
+            assert c.ping().ok
+        with Client(p.ctl_endpoint, timeout_ms=300) as plain, pytest.raises(TransportError, match="no reply"):
+            plain.ping()
+    finally:
+        p.stop()
+        t.join(5)
