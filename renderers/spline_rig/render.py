@@ -15,7 +15,10 @@ pyrender only. pyrender hard-codes 4x MSAA on its offscreen framebuffer; it
 halves the frame rate on llvmpipe, so ``msaa`` is a quality option (default 0).
 
 Views: ``front``, ``three-quarter``, ``profile``, ``mouth``; the camera is
-framed from the face's feature points, so any face fits.
+framed from the face's feature points, so any face fits. Undriven FAPs show
+the rest value; a valid viseme (FAP 1) fills the FAPs the frame does not
+drive (``viseme_faps``); when the tongue FAPs are undriven the frame's named
+tongue block is mapped to them with the producer's gains.
 """
 from __future__ import annotations
 
@@ -44,7 +47,7 @@ from .face import Face  # noqa: E402
 pyrender = require("pyrender", "render")
 from OpenGL import GL as _GL  # noqa: E402
 
-__all__ = ["RigRenderer", "FaceScene", "VIEWS", "parse_size", "release_renderer"]
+__all__ = ["RigRenderer", "FaceScene", "VIEWS", "parse_size", "release_renderer", "viseme_faps"]
 
 log = logging.getLogger(__name__)
 
@@ -305,7 +308,14 @@ class RigRenderer:
     def apply(self, frame: Frame) -> None:
         if self.fps is None:
             raise RuntimeError("RigRenderer.apply before open(hello)")
-        fap = frame.fap_values().astype(float) * frame.driven()
+        driven = frame.driven()
+        fap = frame.fap_values().astype(float) * driven
+        if driven[0]:
+            # a viseme fills the FAPs this producer does not drive (MPEG-4: driven
+            # low-level lip FAPs win over the viseme)
+            s1, s2, blend = frame.viseme
+            fap = np.where(driven, fap, viseme_faps(s1, s2, blend))
+            fap[:2] = 0.0
         if self._tongue_gain is not None and frame.tongue and not frame.driven()[42:47].any():
             t = np.asarray(frame.tongue, float)
             if t.shape[0] == self._tongue_gain.shape[0]:
@@ -434,6 +444,30 @@ def _mux(video: Path, wav: Path, out: Path) -> None:
     res = subprocess.run(cmd, capture_output=True, text=True)
     if res.returncode != 0:
         raise OSError(f"ffmpeg could not mux the audio into {out}: {res.stderr.strip().splitlines()[-1:]}")
+
+
+_VISEME_TABLE: list[np.ndarray] = []
+
+
+def viseme_faps(select1: int, select2: int, blend: int) -> np.ndarray:
+    """(68,) FAP values of an MPEG-4 viseme pair (FAP 1): blend/63 V1 + (1 - blend/63) V2.
+
+    Each viseme's shape is the mean articulatory target of the English phones in
+    its class (fapstream.coart.targets), mapped to FAPs with the producer's gains;
+    viseme 0 is the neutral face.
+    """
+    if not _VISEME_TABLE:
+        from fapstream.coart.mapping import fap_values
+        from fapstream.coart.targets import targets
+        from fapstream.phones import info, inventory
+        rows = np.zeros((15, len(targets("en", "AA"))))
+        for v in range(1, 15):
+            phones = [p for p in inventory("en") if info("en", p).viseme == v]
+            rows[v] = np.mean([targets("en", p) for p in phones], axis=0)
+        _VISEME_TABLE.append(fap_values(rows).astype(float))
+    T = _VISEME_TABLE[0]
+    w = min(max(blend, 0), 63) / 63.0
+    return w * T[select1] + (1 - w) * T[select2]
 
 
 def _tongue_gains(names: Iterable[str]) -> np.ndarray | None:

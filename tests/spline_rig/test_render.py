@@ -221,3 +221,22 @@ def test_renders_a_live_stream(tmp_path, rig):
     finally:
         p.stop()
         t.join(5)
+
+
+def test_viseme_only_frames_shape_the_mouth(tmp_path, rig):
+    """A frame that drives only FAP 1 (viseme 10 'aa') opens the jaw; driven FAPs win over it."""
+    from fapstream.renderers.spline_rig.render import RigRenderer, viseme_faps
+    from fapstream.wire import Hello, make_frame
+    aa, pp = viseme_faps(10, 0, 63), viseme_faps(1, 0, 63)
+    assert aa[2] > 100 and pp[2] < aa[2] and np.array_equal(viseme_faps(0, 0, 63), np.zeros(68))
+    assert np.allclose(viseme_faps(10, 1, 0), pp)
+    hello = Hello(v=1, stream="s", session=1, fps=25.0, clock="monotonic", lead_ns=0, tongue_names=[],
+                  artic_names=[], pts_ns=0, wall_ns=0)
+    r = RigRenderer(tmp_path / "v", rig=rig, size=SIZE)
+    r.open(hello)
+    r.apply(make_frame(stream="s", utt=0, seq=0, t_ns=0, pts_ns=0, wall_ns=0, viseme=(10, 0, 63)))
+    assert r._fap[2] == pytest.approx(aa[2])
+    r.apply(make_frame(stream="s", utt=0, seq=1, t_ns=40_000_000, pts_ns=40_000_000, wall_ns=0,
+                       fap={3: 0}, driven=[3], viseme=(10, 0, 63)))
+    assert r._fap[2] == 0 and r._fap[4] == pytest.approx(aa[4])
+    r.close()
