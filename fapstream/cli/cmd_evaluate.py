@@ -5,7 +5,7 @@ import argparse
 import json
 
 NAME = "evaluate"
-HELP = "compare models with measured trajectories: RMSE% and r per parameter (DESIGN §5.4)"
+HELP = "compare models with measured trajectories: RMSE %% and r per parameter (DESIGN §5.4)"
 ORDER = 71
 DESCRIPTION = """\
 Synthesize every sentence of DIR from its phone labels with each --model
