@@ -59,11 +59,10 @@ def test_documented_timings_are_the_service_constants():
     assert f"({transport.DEFAULT_HWM} messages per subscriber pipe" in DOC
 
 
-def test_python_example_runs_against_the_producer(tmp_path, port):
-    from conftest import free_port
+def test_python_example_runs_against_the_producer(tmp_path, ports):
     from fapstream.producer import Producer
 
-    ctl_port = free_port()
+    port, ctl_port = ports
     code = _blocks("python")[-1]
     assert "import fapstream" not in code and "from fapstream" not in code
     code = code.replace("127.0.0.1:5570", f"127.0.0.1:{port}") \
