@@ -44,7 +44,6 @@ __all__ = ["Publisher", "Subscriber", "SubscriberCore", "load_key", "DEFAULT_HWM
 
 DEFAULT_HWM = 1000             # messages per subscriber pipe (~16 s at 60 fps): finite, never blocks
 LOST_AFTER_NS = 750_000_000    # DESIGN §6: 3 missed heartbeats (every 250 ms) = producer lost
-_SEQ_CHANNELS = ("frame", "audio")  # events carry no seq
 _RCVMORE = int(zmq.RCVMORE)    # plain ints: enum members cost a call each time they are used
 _NOBLOCK = int(zmq.NOBLOCK)
 _SNDMORE_NOBLOCK = int(zmq.SNDMORE | zmq.DONTWAIT)
@@ -180,10 +179,16 @@ class Publisher:
     def closed(self) -> bool:
         return self._closed
 
-    def close(self) -> None:
+    def close(self, linger_ms: int = 500) -> None:
+        """Close the socket, first giving queued messages up to *linger_ms* to leave.
+
+        A replay or a shutdown ``end`` must not vanish with the socket (linger 0
+        discards what is still queued), and a gone subscriber must not hold the
+        process (hence a bound, not libzmq's default of forever).
+        """
         if not self._closed:
             self._closed = True
-            self._sock.close(0)
+            self._sock.close(linger_ms)
 
     def __enter__(self) -> "Publisher":
         return self
@@ -266,7 +271,19 @@ class SubscriberCore:
                 raise DecodeError(f"$.stream: {msg.stream!r} does not match topic stream {self.stream!r}")
         except DecodeError as e:
             return self._bad(e)
-        self._track(channel, msg)
+        if channel == "event":
+            if isinstance(msg, Hello):
+                if self.hello is not None and msg.session != self.hello.session:
+                    self._next_seq.clear()  # producer restarted: seq starts again
+                self.hello = msg
+            return msg
+        # frame and audio carry a per-channel seq: count the gaps
+        expect = self._next_seq.get(channel)
+        if expect is not None and msg.seq > expect:
+            self.dropped += msg.seq - expect
+        self._next_seq[channel] = msg.seq + 1
+        if channel == "frame":
+            self._last_frame = msg
         return msg
 
     def _bad(self, error: DecodeError) -> None:
@@ -274,20 +291,6 @@ class SubscriberCore:
         if self.strict:
             raise error
         return None
-
-    def _track(self, channel: str, msg: Any) -> None:
-        if isinstance(msg, Hello):
-            if self.hello is not None and msg.session != self.hello.session:
-                self._next_seq.clear()  # producer restarted: seq starts again
-            self.hello = msg
-            return
-        if channel in _SEQ_CHANNELS:
-            expect = self._next_seq.get(channel)
-            if expect is not None and msg.seq > expect:
-                self.dropped += msg.seq - expect
-            self._next_seq[channel] = msg.seq + 1
-            if channel == "frame":
-                self._last_frame = msg
 
     def wait_ns(self) -> int:
         """How long until the producer counts as lost (0 when already, or when already reported)."""

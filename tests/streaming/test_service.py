@@ -221,7 +221,7 @@ def test_cli_say_listen_record_replay_export(server, tmp_path):
     # the second recorder may have joined a few messages late; from there on, the same bytes
     assert b and b[0] in a, (len(a), len(b), replay_err)
     i = a.index(b[0])
-    assert a[i:] == b, (len(a), len(b), i, [k for k, x in enumerate(a) if x not in b], replay_err)
+    assert a[i:] == b, (len(a), len(b), i, replay_err)
 
     r = cli("export", str(tmp_path / "a.faplog"), "-o", str(tmp_path / "a.fap"))
     assert r.returncode == 0, r.stderr

@@ -236,3 +236,14 @@ def test_a_payload_over_64k_never_reaches_a_data_subscriber(pair):
     assert sub.recv(timeout_ms=2000) == frame(0)
     pub.send_raw(b"s/frame", b"\x00" * (70 * 1024))   # ZMQ_MAXMSGSIZE: libzmq drops the connection
     assert sub.recv(timeout_ms=300) is None and sub.malformed == 0
+
+
+def test_close_lets_queued_messages_leave(port):
+    pub = Publisher(f"tcp://127.0.0.1:{port}")
+    with Subscriber(pub.endpoint, stream="s") as sub:
+        assert pub.wait_for_subscriber(5000)
+        for i in range(900):
+            pub.send(frame(i))
+        pub.close()      # a replay at max speed or a shutdown 'end' closes right after sending
+        got = [sub.recv(timeout_ms=2000) for _ in range(900)]
+        assert [g.seq for g in got] == list(range(900)) and sub.dropped == 0
