@@ -284,3 +284,16 @@ def test_a_killed_producer_relaxes_subscribers_after_750ms_plus_one_frame():
             assert len(neutral.tongue) == 6
     finally:
         s.stop()
+
+
+def test_cli_control_and_human_listen(server):
+    r = cli("say", "--ping", "--ctl", server.ctl)
+    assert r.returncode == 0 and r.stdout.startswith("ok, wall clock"), r.stderr
+    r = cli("say", "--cancel", "--json", "--ctl", server.ctl)
+    assert json.loads(r.stdout) == {"ok": True, "utt": None}
+    r = cli("say", "--ctl", server.ctl, "--rate", "9", "ahoj")
+    assert r.returncode == 1 and "rate" in r.stderr and r.stderr.count("\n") == 1
+    r = cli("listen", "--duration", "1.6", server.pub)
+    assert r.returncode == 0, r.stderr
+    assert "hello session" in r.stdout                       # one readable line per event
+    assert "messages" in r.stderr and "dropped 0, malformed 0" in r.stderr
