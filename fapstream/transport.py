@@ -333,8 +333,8 @@ class Subscriber:
     endpoint : the producer's data socket (default ``tcp://127.0.0.1:5570``).
     stream : stream name; subscribes to ``"<stream>/"``.
     channels : which channels to receive (default all: frame, event, audio).
-    timeout_ms : receive timeout of the iterator in ms; iteration stops after
-        that much silence *after* a ``Lost`` has been reported (None: never).
+    timeout_ms : receive timeout of the iterator in ms: iteration ends when that
+        long passes without a message (a local ``Lost`` counts as one; None: never).
     strict : raise ``DecodeError`` on a malformed payload instead of counting and skipping it.
     lost_after_ns : silence (on *clock*) after which the producer counts as lost.
     clock : monotonic clock in ns (injected for tests).
