@@ -24,6 +24,10 @@ Modules
 ``fapstream.wire``       wire protocol v1 messages, encoder, typed decoders
 ``fapstream.frontend``   text -> phones with durations (Czech rules, English)
 ``fapstream.coart``      coarticulation models, training, evaluation
+``fapstream.phones``     phone inventories and features keyed by (lang, phone)
+``fapstream.transport``  Publisher / Subscriber; ``fapstream.log`` .faplog record/replay
+``fapstream.mappings``   FAP <-> ARKit 52, MPEG-4 visemes <-> Oculus / Azure / VRM
+``fapstream.jsonl``      the JSON-lines form of wire messages (DESIGN §9)
 ``fapstream.adapters``   .fap/.fdp files, espeak-ng, phone files, USD
 ``fapstream.renderers``  spline-rig face (pyrender), 2D cartoon warp
 
