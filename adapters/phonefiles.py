@@ -393,9 +393,9 @@ def read_htk(path: str | Path, lang: str | None = None) -> Utterance:
     p = str(path)
     items = []
     for a, b, label, n in _lab_rows(path):
-        if not (re.fullmatch(r"\d+", a) and re.fullmatch(r"\d+", b)):
-            raise FileFormatError(f"HTK times must be integers (100 ns units), got {a!r} {b!r}",
-                                  path=p, line=n)
+        if not (re.fullmatch(r"\d{1,15}", a) and re.fullmatch(r"\d{1,15}", b)):
+            raise FileFormatError(f"HTK times must be integers of at most 15 digits (100 ns units), "
+                                  f"got {a[:20]!r} {b[:20]!r}", path=p, line=n)
         m = _HTS_CURRENT.search(label)
         phone = m.group(1) if m else label
         items.append((phone, int(a) * 100, int(b) * 100, n))
@@ -432,8 +432,9 @@ def read_pho(path: str | Path, lang: str | None = None) -> Utterance:
         except ValueError:
             raise FileFormatError(f"duration and pitch points must be numbers: {s!r}",
                                   path=p, line=n) from None
-        if dur_ms < 0 or len(pairs) % 2:
-            raise FileFormatError(f"negative duration or odd pitch list: {s!r}", path=p, line=n)
+        if not 0 <= dur_ms < 1e12 or len(pairs) % 2:
+            raise FileFormatError(f"duration must be 0 .. 1e12 ms and the pitch list even: {s!r}",
+                                  path=p, line=n)
         rows.append((parts[0], round(dur_ms * 1_000_000), n))
     if not rows:
         raise FileFormatError("no phone lines", path=p)
@@ -471,14 +472,16 @@ def read_polly(path: str | Path, lang: str = "en") -> Utterance:
             mark = json.loads(s)
         except json.JSONDecodeError as e:
             raise FileFormatError(f"not JSON: {e.msg}", path=p, line=n) from None
+        except RecursionError:
+            raise FileFormatError("not JSON: nested too deeply", path=p, line=n) from None
         if not isinstance(mark, dict) or "type" not in mark or "time" not in mark:
             raise FileFormatError("a speech mark needs 'time' and 'type'", path=p, line=n)
-        if mark["type"] not in ("sentence", "word", "viseme", "ssml"):
+        if not isinstance(mark["type"], str) or mark["type"] not in ("sentence", "word", "viseme", "ssml"):
             raise FileFormatError(f"unknown speech mark type {mark['type']!r}", path=p, line=n)
         if mark["type"] != "viseme":
             continue
         value = mark.get("value")
-        if value not in POLLY_VISEMES:
+        if not isinstance(value, str) or value not in POLLY_VISEMES:
             raise FileFormatError(f"unknown Polly viseme {value!r} (known: "
                                   f"{' '.join(POLLY_VISEMES)})", path=p, line=n)
         t = mark["time"]
@@ -505,6 +508,8 @@ def read_azure(path: str | Path, lang: str = "en") -> Utterance:
         data = json.loads(text)
     except json.JSONDecodeError as e:
         raise FileFormatError(f"not JSON: {e.msg}", path=p, line=e.lineno) from None
+    except RecursionError:
+        raise FileFormatError("not JSON: nested too deeply", path=p) from None
     if not isinstance(data, list):
         raise FileFormatError("expected a JSON list of viseme events", path=p, line=1)
     table = azure_table()
