@@ -433,8 +433,8 @@ def read_pho(path: str | Path, lang: str | None = None) -> Utterance:
             raise FileFormatError(f"duration and pitch points must be numbers: {s!r}",
                                   path=p, line=n) from None
         if not 0 <= dur_ms < 1e12 or len(pairs) % 2:
-            raise FileFormatError(f"duration must be 0 .. 1e12 ms and the pitch list even: {s!r}",
-                                  path=p, line=n)
+            raise FileFormatError(f"negative, non-finite or huge duration (0 .. 1e12 ms) or odd "
+                                  f"pitch list: {s!r}", path=p, line=n)
         rows.append((parts[0], round(dur_ms * 1_000_000), n))
     if not rows:
         raise FileFormatError("no phone lines", path=p)
