@@ -100,23 +100,34 @@ def main() -> int:
 
 
 def render_fps():
+    """Frames per second of FaceScene.render (deform + normals + shading + upload + GL +
+    readback) with a moving jaw, per shading and MSAA; the static re-render of an
+    unchanged frame is the GL + readback part alone."""
     from fapstream.renderers.spline_rig import Rig
     from fapstream.renderers.spline_rig.render import FaceScene
     rig = Rig()
-    for msaa in (0, 4):
-        sc = FaceScene(rig, size=(640, 480), view="front", msaa=msaa)
+    print(f"render 640x480, default face ({rig.face.n_vertices} vertices), lit; medians of 40 frames")
+    res = {}
+    for shading, msaa in (("vertex", 0), ("pixel", 0), ("vertex", 4)):
+        sc = FaceScene(rig, size=(640, 480), view="front", msaa=msaa, shading=shading)
         f = np.zeros(68)
         sc.render(f)
-        times = []
+        times, static = [], []
         for i in range(40):
             f[2] = 300 + 200 * np.sin(i / 3)
             t = time.perf_counter()
             sc.render(f)
-            times.append(time.perf_counter() - t)
-        ms = statistics.median(times) * 1e3
-        print(f"render 640x480 default face ({rig.face.n_vertices} vertices), lit, MSAA {msaa}: "
-              f"{1e3 / ms:.1f} fps ({ms:.1f} ms/frame incl. deform + normals + upload)")
+            t1 = time.perf_counter()
+            sc.render(f)          # unchanged frame: no upload, GL + readback only
+            static.append(time.perf_counter() - t1)
+            times.append(t1 - t)
+        ms, st = statistics.median(times) * 1e3, statistics.median(static) * 1e3
+        res[shading, msaa] = ms
+        print(f"  shading {shading:6s} MSAA {msaa}: {1e3 / ms:5.1f} fps ({ms:5.1f} ms/frame, "
+              f"static re-render {st:5.1f} ms)")
         sc.close()
+    print(f"  per-pixel / per-vertex shading time ratio: {res['pixel', 0] / res['vertex', 0]:.2f}x")
+    print(f"  load average: {open('/proc/loadavg').read().split()[0]}")
 
 
 if __name__ == "__main__":

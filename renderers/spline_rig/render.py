@@ -14,6 +14,16 @@ uses ``np.infty``, removed in numpy 2: the alias is restored here, for
 pyrender only. pyrender hard-codes 4x MSAA on its offscreen framebuffer; it
 halves the frame rate on llvmpipe, so ``msaa`` is a quality option (default 0).
 
+Shading (``shading=``): ``"vertex"`` (default) evaluates pyrender's own
+metallic-roughness BRDF (the same lights, ambient, Fresnel/Smith/GGX terms and
+1/2.2 gamma as its ``mesh.frag``) once per vertex in numpy and draws the
+result with pyrender's unlit colour shader - on llvmpipe the per-pixel PBR
+shader is ~85 % of a frame; ``"pixel"`` keeps pyrender's per-pixel shader
+(smoother highlights on coarse meshes, ~3-5x slower here). ``lit=False`` is
+unlit vertex colour. After the first frame a changed mesh is re-uploaded
+into its existing vertex buffer (``glBufferSubData``), and the depth buffer
+is not read back (pyrender always reads it; nothing here uses it).
+
 Views: ``front``, ``three-quarter``, ``profile``, ``mouth``; the camera is
 framed from the face's feature points, so any face fits. Undriven FAPs show
 the rest value; a valid viseme (FAP 1) fills the FAPs the frame does not
@@ -47,7 +57,7 @@ from .face import Face  # noqa: E402
 pyrender = require("pyrender", "render")
 from OpenGL import GL as _GL  # noqa: E402
 
-__all__ = ["RigRenderer", "FaceScene", "VIEWS", "parse_size", "release_renderer", "viseme_faps"]
+__all__ = ["RigRenderer", "FaceScene", "VIEWS", "SHADINGS", "parse_size", "release_renderer", "viseme_faps"]
 
 log = logging.getLogger(__name__)
 
@@ -59,6 +69,7 @@ VIEWS: dict[str, tuple[float, float, float, str]] = {
     "profile": (90.0, 2.0, 1.0, "face"),
     "mouth": (12.0, 2.0, 3.2, "mouth"),
 }
+SHADINGS = ("vertex", "pixel")
 _YFOV = np.radians(22.0)
 _BG = (0.30, 0.34, 0.40, 1.0)
 
@@ -85,6 +96,8 @@ def _renderer(width: int, height: int, msaa: int):
     if r is None:
         _MSAA_SAMPLES[0] = msaa
         r = pyrender.OffscreenRenderer(width, height)
+        import types
+        r._renderer._read_main_framebuffer = types.MethodType(_read_color_only, r._renderer)
         _SHARED["renderer"], _SHARED["msaa"] = r, msaa
         import atexit
         atexit.register(release_renderer)
@@ -95,6 +108,20 @@ def _renderer(width: int, height: int, msaa: int):
         r._renderer._main_fb_dims = (None, None)  # rebuild the framebuffer with the new sample count
         _SHARED["msaa"] = msaa
     return r
+
+
+def _read_color_only(self, scene, flags):
+    """pyrender's ``Renderer._read_main_framebuffer`` without the depth readback
+    (and its per-pixel depth linearisation), which FaceScene never uses."""
+    if flags & (pyrender.RenderFlags.DEPTH_ONLY | pyrender.RenderFlags.RGBA | pyrender.RenderFlags.SEG):
+        return type(self)._read_main_framebuffer(self, scene, flags)
+    w, h = self._main_fb_dims[0], self._main_fb_dims[1]
+    _GL.glBindFramebuffer(_GL.GL_READ_FRAMEBUFFER, self._main_fb_ms)
+    _GL.glBindFramebuffer(_GL.GL_DRAW_FRAMEBUFFER, self._main_fb)
+    _GL.glBlitFramebuffer(0, 0, w, h, 0, 0, w, h, _GL.GL_COLOR_BUFFER_BIT, _GL.GL_LINEAR)
+    _GL.glBindFramebuffer(_GL.GL_READ_FRAMEBUFFER, self._main_fb)
+    buf = _GL.glReadPixels(0, 0, w, h, _GL.GL_RGB, _GL.GL_UNSIGNED_BYTE)
+    return np.frombuffer(buf, dtype=np.uint8).reshape(h, w, 3)[::-1], None
 
 
 def release_renderer() -> None:
@@ -136,42 +163,64 @@ class FaceScene:
     size : (width, height) in pixels.
     view : a key of ``VIEWS``.
     msaa : multisample count (0 = off, 4 = pyrender's default quality).
-    lit : lit PBR shading (False = flat, unlit vertex colours).
+    lit : lit shading (False = flat, unlit vertex colours).
+    shading : "vertex" (pyrender's BRDF evaluated per vertex in numpy, fast) or
+        "pixel" (pyrender's per-pixel PBR shader); ignored when not lit.
     """
 
     def __init__(self, rig: Rig, size=(640, 480), view: str = "front", msaa: int = 0,
-                 lit: bool = True) -> None:
+                 lit: bool = True, shading: str = "vertex") -> None:
         if view not in VIEWS:
             raise ValueError(f"unknown view {view!r}; known: {', '.join(VIEWS)}")
         if msaa not in (0, 2, 4, 8):
             raise ValueError(f"msaa must be 0, 2, 4 or 8, got {msaa}")
+        if shading not in SHADINGS:
+            raise ValueError(f"unknown shading {shading!r}; known: {', '.join(SHADINGS)}")
         self.rig = rig
         self.face: Face = rig.face
         self.width, self.height = int(size[0]), int(size[1])
         self.view = view
         self.lit = lit
-        self.scene = pyrender.Scene(ambient_light=np.array([0.30, 0.30, 0.30]), bg_color=np.array(_BG))
+        self.shading = shading if lit else "flat"
+        ambient = np.array([0.30, 0.30, 0.30])
+        self.scene = pyrender.Scene(ambient_light=ambient, bg_color=np.array(_BG))
         self._materials = {}
+        self._brdf: dict[str, tuple[np.ndarray, float, float]] = {}
         for name in self.face.meshes:
             mat = self.face.materials.get(self.face.mesh_material.get(name, ""), None)
             color = (0.9, 0.75, 0.65, 1.0) if mat is None else mat.color
             double = (mat.double_sided if mat is not None else False) or getattr(self.face, "double_sided", False)
-            self._materials[name] = pyrender.MetallicRoughnessMaterial(
-                baseColorFactor=[float(c) for c in color], metallicFactor=float(mat.metallic if mat else 0.0),
-                roughnessFactor=float(mat.roughness if mat else 0.6), doubleSided=bool(double))
+            metal, rough = float(mat.metallic if mat else 0.0), float(mat.roughness if mat else 0.6)
+            if self.shading == "vertex":
+                # the colour is computed per vertex; pyrender's unlit shader multiplies it by white
+                self._materials[name] = pyrender.MetallicRoughnessMaterial(
+                    baseColorFactor=[1.0, 1.0, 1.0, 1.0], doubleSided=bool(double))
+            else:
+                self._materials[name] = pyrender.MetallicRoughnessMaterial(
+                    baseColorFactor=[float(c) for c in color], metallicFactor=metal,
+                    roughnessFactor=rough, doubleSided=bool(double))
+            self._brdf[name] = (np.asarray(color, np.float32), metal, rough)
         self._colors = {k: np.asarray(c, np.float32) for k, c in self.face.colors.items()
                         if (self.face.materials.get(self.face.mesh_material.get(k, ""), None) is None
                             or self.face.materials[self.face.mesh_material[k]].vertex_colors)}
         self._nodes: dict[str, Any] = {}
+        self._prims: dict[str, Any] = {}
+        self._pending: dict[str, np.ndarray] = {}
         self._last: dict[str, np.ndarray] = {}
         self.camera_pose, self.camera = self._camera()
         self.scene.add(self.camera, pose=self.camera_pose)
         key = self.camera_pose.copy()
         key[:3, :3] = key[:3, :3] @ _rot_y(np.radians(-25)) @ _rot_x(np.radians(-20))
-        self.scene.add(pyrender.DirectionalLight(color=np.ones(3), intensity=2.6), pose=key)
         fill = self.camera_pose.copy()
         fill[:3, :3] = fill[:3, :3] @ _rot_y(np.radians(40)) @ _rot_x(np.radians(10))
-        self.scene.add(pyrender.DirectionalLight(color=np.array([0.9, 0.95, 1.0]), intensity=1.1), pose=fill)
+        # (pose, rgb, intensity); a directional light shines along its pose's -z
+        lights = ((key, np.ones(3), 2.6), (fill, np.array([0.9, 0.95, 1.0]), 1.1))
+        for pose, rgb, inten in lights:
+            self.scene.add(pyrender.DirectionalLight(color=rgb, intensity=inten), pose=pose)
+        self._to_light = np.array([pose[:3, 2] for pose, _, _ in lights], np.float32)
+        self._radiance = np.array([rgb * inten for _, rgb, inten in lights], np.float32)
+        self._ambient = ambient.astype(np.float32)
+        self._cam_pos = self.camera_pose[:3, 3].astype(np.float32)
         self.msaa = msaa
         self.frames_rendered = 0
 
@@ -205,27 +254,104 @@ class FaceScene:
         ndc = X[:, :3] / X[:, 3:4]
         return np.c_[(ndc[:, 0] + 1) * 0.5 * self.width, (1 - ndc[:, 1]) * 0.5 * self.height]
 
+    def shade(self, name: str, V: np.ndarray, N: np.ndarray) -> np.ndarray:
+        """(n, 4) float32 display colours of mesh *name* at vertices V with unit normals N.
+
+        pyrender 0.1.45's ``mesh.frag`` (metallic-roughness material, directional
+        lights, ambient, vertex colour multiplied after lighting, 1/2.2 gamma),
+        term by term, evaluated at the vertices instead of the pixels.
+        """
+        base, metal, rough = self._brdf[name]
+        rough = np.float32(min(max(rough, 0.04), 1.0))
+        rgb = base[:3]
+        c_diff = rgb * np.float32(0.96 * (1.0 - metal)) / np.float32(np.pi)
+        f0 = (np.float32(0.04) * (1 - metal) + rgb * metal).astype(np.float32)
+        v = self._cam_pos - V
+        v /= np.sqrt(np.einsum("ij,ij->i", v, v))[:, None]
+        nv = np.clip(np.abs(np.einsum("ij,ij->i", N, v)), 0.001, 1.0)
+        k = (rough + 1) ** 2 / 8
+        a2 = rough ** 4
+        g1 = nv / (nv * (1 - k) + k)
+        col = np.empty((len(V), 3), np.float32)
+        col[:] = rgb * self._ambient
+        for l, rad in zip(self._to_light, self._radiance):
+            h = v + l
+            h /= np.sqrt(np.einsum("ij,ij->i", h, h))[:, None]
+            nl = np.clip(N @ l, 0.001, 1.0)
+            nh = np.clip(np.einsum("ij,ij->i", N, h), 0.0, 1.0)
+            vh = np.clip(np.einsum("ij,ij->i", v, h), 0.0, 1.0)
+            fr = (1 - vh) ** 5  # Schlick
+            F = f0 + (1 - f0) * fr[:, None]                        # (n, 3)
+            G = g1 * (nl / (nl * (1 - k) + k))
+            den = nh * nh * (a2 - 1) + 1
+            D = a2 / (np.float32(np.pi) * den * den)
+            spec = (G * D / (4 * nl * nv + np.float32(0.001)))[:, None] * F
+            col += (nl[:, None] * rad) * ((1 - F) * c_diff + spec)
+        out = np.empty((len(V), 4), np.float32)
+        vc = self._colors.get(name)
+        alpha = np.float32(base[3])
+        if vc is not None:
+            col *= vc[:, :3]
+            out[:, 3] = vc[:, 3] * alpha if vc.shape[1] > 3 else alpha
+        else:
+            out[:, 3] = alpha
+        np.power(np.maximum(col, 0.0), np.float32(1 / 2.2), out=out[:, :3])
+        np.clip(out, 0.0, 1.0, out=out)
+        return out
+
+    def _vertex_data(self, name: str, V: np.ndarray) -> tuple[dict, np.ndarray]:
+        """pyrender Primitive attributes and the same data interleaved as in its VBO."""
+        if self.shading == "vertex":
+            C = self.shade(name, V, self.rig.normals(name, V))
+            return dict(positions=V, color_0=C), np.hstack((V, C))
+        attrs = dict(positions=V, color_0=self._colors.get(name))
+        if self.shading == "pixel":
+            attrs["normals"] = self.rig.normals(name, V)
+        parts = [attrs[k] for k in ("positions", "normals") if attrs.get(k) is not None]
+        if attrs["color_0"] is not None:
+            parts.append(pyrender.utils.format_color_array(attrs["color_0"], shape=(len(V), 4)))
+        return attrs, np.hstack(parts)
+
     def update(self, posed: dict[str, np.ndarray]) -> None:
+        """Take a posed frame (``Rig.deform`` output): changed meshes are re-uploaded."""
         for name, V in posed.items():
             last = self._last.get(name)
             if last is not None and last.shape == V.shape and np.array_equal(last, V):
                 continue
             V = np.ascontiguousarray(V, np.float32)
-            prim = pyrender.Primitive(positions=V, normals=self.rig.normals(name, V),
-                                      indices=self.face.meshes[name][1],
-                                      color_0=self._colors.get(name), material=self._materials[name])
-            node = self._nodes.pop(name, None)
-            if node is not None:
-                self.scene.remove_node(node)
-            self._nodes[name] = self.scene.add(pyrender.Mesh([prim]))
+            attrs, data = self._vertex_data(name, V)
+            prim = self._prims.get(name)
+            if prim is not None and prim._vaid is not None and len(prim.positions) == len(V):
+                # in place: the VBO already exists in the GL context (written in render())
+                self._pending[name] = np.ascontiguousarray(data, np.float32).reshape(-1)
+            else:
+                self._pending.pop(name, None)
+                prim = pyrender.Primitive(indices=self.face.meshes[name][1], material=self._materials[name],
+                                          **attrs)
+                node = self._nodes.pop(name, None)
+                if node is not None:
+                    self.scene.remove_node(node)
+                self._nodes[name] = self.scene.add(pyrender.Mesh([prim]))
+                self._prims[name] = prim
             self._last[name] = V
+
+    def _flush(self, r) -> None:
+        if not self._pending:
+            return
+        r._platform.make_current()
+        for name, data in self._pending.items():
+            _GL.glBindBuffer(_GL.GL_ARRAY_BUFFER, self._prims[name]._buffers[0])
+            _GL.glBufferSubData(_GL.GL_ARRAY_BUFFER, 0, data.nbytes, data)
+        _GL.glBindBuffer(_GL.GL_ARRAY_BUFFER, 0)
+        self._pending.clear()
 
     def render(self, fap_values: np.ndarray | None = None) -> np.ndarray:
         """Render one frame for (68,) FAP values (None = neutral); (H, W, 3) uint8."""
         fap = np.zeros(N_FAPS) if fap_values is None else fap_values
         self.update(self.rig.deform(fap))
-        flags = pyrender.RenderFlags.NONE if self.lit else pyrender.RenderFlags.FLAT
+        flags = pyrender.RenderFlags.NONE if self.shading == "pixel" else pyrender.RenderFlags.FLAT
         r = _renderer(self.width, self.height, self.msaa)
+        self._flush(r)
         color, _ = r.render(self.scene, flags=flags)
         self.frames_rendered += 1
         return color
@@ -235,6 +361,8 @@ class FaceScene:
         for node in self._nodes.values():
             self.scene.remove_node(node)
         self._nodes.clear()
+        self._prims.clear()
+        self._pending.clear()
         self._last.clear()
 
 
@@ -265,6 +393,7 @@ class RigRenderer:
     cache_dir : rig binding cache (None = none).
     fps : video frame rate; None = the stream's ``hello.fps``.
     lit : lit shading (False = flat).
+    shading : "vertex" (default, fast) or "pixel" (pyrender's per-pixel PBR shader).
 
     ``frames_written``, ``frames_dropped`` (late or duplicate pts) and
     ``frames_repeated`` (gaps filled) count what happened.
@@ -273,13 +402,14 @@ class RigRenderer:
     def __init__(self, output: str | Path, face: Face | str | Path | None = None, size=(640, 480),
                  view: str = "front", msaa: int = 0, scheme: str = "extended",
                  cache_dir: str | Path | None = None, fps: float | None = None, lit: bool = True,
-                 rig: Rig | None = None) -> None:
+                 rig: Rig | None = None, shading: str = "vertex") -> None:
         if isinstance(size, str):
             size = parse_size(size)
         self.output = Path(output)
         self.is_video = self.output.suffix.lower() in _VIDEO_SUFFIXES
         self.rig = rig if rig is not None else Rig(face, scheme=scheme, cache_dir=cache_dir)
-        self.scene = FaceScene(self.rig, size=size, view=view, msaa=msaa, lit=lit)
+        self.scene = FaceScene(self.rig, size=size, view=view, msaa=msaa, lit=lit,
+                                shading=shading)
         self.fps = fps
         self._hello: Hello | None = None
         self._tongue_gain: np.ndarray | None = None

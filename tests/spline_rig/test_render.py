@@ -240,3 +240,57 @@ def test_viseme_only_frames_shape_the_mouth(tmp_path, rig):
                        fap={3: 0}, driven=[3], viseme=(10, 0, 63)))
     assert r._fap[2] == 0 and r._fap[4] == pytest.approx(aa[4])
     r.close()
+
+
+def test_vertex_shading_matches_pyrenders_pixel_shader(rig):
+    """The numpy port of pyrender's BRDF (shading="vertex", the fast default) gives the
+    image of pyrender's own per-pixel shader up to interpolation: same lights, gamma, colours."""
+    from fapstream.renderers.spline_rig.render import FaceScene
+    fap = artic_faps(jaw=0.7, lip_open=0.7)
+    imgs = {}
+    for shading in ("vertex", "pixel"):
+        sc = FaceScene(rig, size=(320, 240), view="three-quarter", shading=shading)
+        try:
+            imgs[shading] = sc.render(fap).astype(int)
+        finally:
+            sc.close()
+    d = np.abs(imgs["vertex"] - imgs["pixel"])
+    assert d.mean() < 1.0 and np.percentile(d, 99) < 16, (d.mean(), np.percentile(d, 99))
+    # and the comparison can fail: unlit colours are far from either
+    sc = FaceScene(rig, size=(320, 240), view="three-quarter", lit=False)
+    try:
+        flat = sc.render(fap).astype(int)
+    finally:
+        sc.close()
+    assert np.abs(flat - imgs["pixel"]).mean() > 3 * d.mean() + 2
+
+
+@pytest.mark.parametrize("shading", ["vertex", "pixel"])
+def test_in_place_vertex_buffer_update_equals_a_fresh_scene(rig, shading):
+    """After the first frame, changed meshes are written into their existing VBO: a scene
+    that rendered other frames before gives the image of a fresh scene, pixel for pixel."""
+    from fapstream.renderers.spline_rig.render import FaceScene
+    a, b = artic_faps(jaw=0.9, lip_open=0.9), artic_faps(jaw=0.2, protrusion=0.8, tongue_tip_height=0.6)
+    sc = FaceScene(rig, size=SIZE, view="front", shading=shading)
+    try:
+        sc.render(None)
+        prims = dict(sc._prims)
+        sc.render(a)
+        img_b = sc.render(b)
+        assert all(sc._prims[k] is p for k, p in prims.items())   # reused, not rebuilt
+    finally:
+        sc.close()
+    fresh = FaceScene(rig, size=SIZE, view="front", shading=shading)
+    try:
+        want_b = fresh.render(b)
+        want_a = fresh.render(a)
+    finally:
+        fresh.close()
+    assert np.array_equal(img_b, want_b)
+    assert not np.array_equal(want_a, want_b)
+
+
+def test_unknown_shading_is_refused(rig):
+    from fapstream.renderers.spline_rig.render import FaceScene
+    with pytest.raises(ValueError, match="unknown shading 'gouraud'"):
+        FaceScene(rig, size=SIZE, shading="gouraud")
