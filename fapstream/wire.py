@@ -99,6 +99,7 @@ def _finite(name: str, values: list[float]) -> None:
 
 
 _FLOAT = {float}
+_isfinite = math.isfinite
 _ZERO8 = bytes(8)
 
 
@@ -173,14 +174,31 @@ class Frame(msgspec.Struct, tag="frame", **_TAGGED):
     phone: Phone | msgspec.UnsetType = msgspec.UNSET
 
     def __post_init__(self) -> None:
-        # Runs on every decode: one cheap combined test, details only on failure.
+        # Runs on every decode (~30% of a frame's decode time before it was
+        # folded): cheap combined tests over both float lists at once, the
+        # per-field details (and the int -> float coercion of built frames) only
+        # when one of them fails.
         vis, expr = self.viseme, self.expression
         if (self.fap[:8] != _ZERO8 or self.mask[8] & 0xF0 or vis[0] > VISEME_MAX
                 or vis[1] > VISEME_MAX or expr[0] > EXPRESSION_MAX or expr[2] > EXPRESSION_MAX):
             self._refuse()
-        _floats(self, "tongue")
-        if self.artic is not msgspec.UNSET:
-            _floats(self, "artic")
+        values = self.tongue
+        artic = self.artic
+        if artic is not msgspec.UNSET:
+            values = values + artic
+        if values:
+            # finite (NaN/inf propagate through the sum; an overflowing sum of
+            # finite values takes the slow path, which finds nothing wrong) and
+            # exact floats (decoded lists always are; a built frame may hold ints,
+            # which would be encoded as msgpack ints, or numpy floats)
+            try:
+                ok = _isfinite(sum(values))
+            except (TypeError, OverflowError):  # a built frame with a non-number or a huge int
+                ok = False
+            if not ok or not _FLOAT.issuperset(map(type, values)):
+                _floats(self, "tongue")
+                if artic is not msgspec.UNSET:
+                    _floats(self, "artic")
 
     def _refuse(self) -> None:
         if self.fap[:8] != _ZERO8:

@@ -164,6 +164,45 @@ def test_ints_accepted_for_floats_but_encoded_as_float64():
     assert b"\xa4rate\xcb" in wire.Encoder().encode(say)
 
 
+@pytest.mark.parametrize("tongue, artic, error", [
+    ([0.0, 1.0], [0.0, math.nan], r"^\$\.artic\[1\]: nan is not finite$"),
+    ([math.inf, 0.0], [0.0], r"^\$\.tongue\[0\]: inf is not finite$"),
+    ([0.0, 0.5], [-math.inf, math.inf], r"^\$\.artic\[0\]: -inf is not finite$"),  # sum NaN
+    ([math.inf, -math.inf], DELETE, r"^\$\.tongue\[0\]: inf is not finite$"),
+    ([1e308, 1e308], [1e308, -1e308], None),    # finite values whose sum overflows: valid
+    ([-1.5, 2], [0, 3.25], None),               # ints decode as floats
+])
+def test_frame_float_checks_over_both_lists(tongue, artic, error):
+    # Frame.__post_init__ tests tongue + artic in one pass; the details must stay per field
+    data = broken(tongue=tongue, artic=artic)
+    if error is not None:
+        with pytest.raises(DecodeError, match=error):
+            wire.FRAME_DECODER.decode(data)
+        return
+    f = wire.FRAME_DECODER.decode(data)
+    assert f.tongue == [float(x) for x in tongue] and all(type(x) is float for x in f.tongue)
+    assert f.artic == ([] if artic is DELETE else [float(x) for x in artic])
+    assert all(type(x) is float for x in f.artic)
+
+
+def test_built_frame_floats_coerced_or_refused():
+    base = dict(v=1, stream="s", utt=0, seq=0, t_ns=0, pts_ns=0, wall_ns=0, fap=bytes(272),
+                mask=bytes(9), viseme=[0, 0, 0], expression=[0, 0, 0, 0])
+    # ints, bools and float subclasses (numpy) become exact floats, so they encode as float64
+    f = wire.Frame(**base, tongue=[1.0, 2], artic=[np.float64(0.5), True])
+    assert [type(x) for x in f.tongue + f.artic] == [float] * 4
+    assert f.tongue == [1.0, 2.0] and f.artic == [0.5, 1.0]
+    back = msgpack.unpackb(wire.Encoder().encode(f))
+    assert back["tongue"] == [1.0, 2.0] and back["artic"] == [0.5, 1.0]
+    assert wire.Encoder().encode(f).count(b"\xcb") == 4
+    g = wire.Frame(**base, tongue=[np.float64(0.25)])  # artic unset
+    assert type(g.tongue[0]) is float and g.artic is msgspec.UNSET
+    with pytest.raises(ValueError, match=r"^\$\.artic\[1\]: inf is not finite$"):
+        wire.Frame(**base, tongue=[0], artic=[0.0, np.float64("inf")])
+    with pytest.raises(ValueError):
+        wire.Frame(**base, tongue=[0.0, "x"])
+
+
 def test_unknown_keys_ignored():
     for case, decoder in (("frame.lips", wire.FRAME_DECODER), ("hello.default", wire.EVENT_DECODER),
                           ("audio.mono", wire.AUDIO_DECODER), ("say.full", wire.REQUEST_DECODER)):
