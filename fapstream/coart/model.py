@@ -334,8 +334,14 @@ def load(path: "str | os.PathLike") -> Model:
     path = Path(path)
     try:
         d = json.loads(path.read_text(encoding="utf-8"))
+    except OSError as e:
+        raise FileFormatError(f"cannot read: {e.strerror or e}", path=str(path)) from e
+    except UnicodeDecodeError as e:
+        raise FileFormatError(f"not UTF-8 text (byte {e.start})", path=str(path)) from None
     except json.JSONDecodeError as e:
         raise FileFormatError(f"not JSON: {e.msg}", path=str(path), line=e.lineno) from e
+    except RecursionError:
+        raise FileFormatError("not JSON: nested too deeply", path=str(path)) from None
     _check(isinstance(d, dict), path, "top level must be an object")
     _check(d.get("format") == FORMAT, path, f"format: expected {FORMAT!r}, got {d.get('format')!r}")
     _check(d.get("version") == VERSION, path, f"version: expected {VERSION}, got {d.get('version')!r}")
@@ -347,11 +353,16 @@ def load(path: "str | os.PathLike") -> Model:
     except (KeyError, TypeError):
         raise FileFormatError(f"lang: unknown language {lang!r}", path=str(path)) from None
     params = d.get("params", [])
-    _check(isinstance(params, list) and all(p in _PIDX for p in params), path,
+    _check(isinstance(params, list) and all(isinstance(p, str) and p in _PIDX for p in params), path,
            f"params: names must be among {', '.join(ARTIC_PARAMS)}, got {params!r}")
     phones = d.get("phones", {})
     _check(isinstance(phones, dict), path, "phones: must be an object")
     settings = d.get("settings", {}) or {}
+    _check(isinstance(settings, dict), path, f"settings: must be an object, got {settings!r}")
+    for key, default in (("c", 1.0), ("t_offset_rel", -0.5), ("knot_rel", 0.5)):
+        x = settings.get(key, default)
+        _check(isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x), path,
+               f"settings.{key}: {x!r} is not a finite number")
     for ph, byp in phones.items():
         _check(ph in inv, path, f"phones.{ph}: not a {lang} phone")
         _check(isinstance(byp, dict), path, f"phones.{ph}: must be an object")
@@ -362,13 +373,17 @@ def load(path: "str | os.PathLike") -> Model:
                        f"phones.{ph}.{param}: needs {', '.join(_CM_KEYS)}")
                 for k in _CM_KEYS:
                     x = v[k]
-                    ok = isinstance(x, (int, float)) and math.isfinite(x) and (k == "T" or x > 0)
+                    ok = (isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+                          and (k == "T" or x > 0))
                     _check(ok, path, f"phones.{ph}.{param}.{k}: {x!r} must be a finite number"
                                      + ("" if k == "T" else " > 0"))
             else:
-                _check(isinstance(v, (int, float)) and math.isfinite(v), path,
+                _check(isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v), path,
                        f"phones.{ph}.{param}: {v!r} is not a finite number")
-    common = dict(lang=lang, params=tuple(params), trained_on=d.get("trained_on"), source=str(path))
+    trained_on = d.get("trained_on")
+    _check(trained_on is None or isinstance(trained_on, dict), path,
+           f"trained_on: must be an object, got {trained_on!r}")
+    common = dict(lang=lang, params=tuple(params), trained_on=trained_on, source=str(path))
     if kind == "cm":
         return CMModel(phones=phones, c=float(settings.get("c", 1.0)),
                        t_offset_rel=float(settings.get("t_offset_rel", -0.5)), **common)
@@ -376,6 +391,7 @@ def load(path: "str | os.PathLike") -> Model:
     _check(isinstance(tr, dict), path, "trees: must be an object")
     trees = _tree_set(tr, "trees", feature_names(lang), inv, lang, path) if tr else {}
     energy = tr.get("energy")
+    _check(energy is None or isinstance(energy, dict), path, "trees.energy: must be an object")
     energy_trees = (_tree_set(energy, "trees.energy", feature_names(lang, energy=True), inv, lang, path)
                     if energy else {})
     return TargetsModel(phones=phones, trees=trees, energy_trees=energy_trees,
@@ -387,14 +403,21 @@ def _tree_set(tr: Mapping, where: str, names: tuple[str, ...], inv: set, lang: s
     _check(tr.get("features") == list(names), path,
            f"{where}.features: the feature set differs from this version's; retrain the model")
     out = {}
-    for ph, byp in (tr.get("by_phone") or {}).items():
+    by_phone = tr.get("by_phone") or {}
+    _check(isinstance(by_phone, dict), path, f"{where}.by_phone: must be an object")
+    for ph, byp in by_phone.items():
         _check(ph in inv, path, f"{where}.by_phone.{ph}: not a {lang} phone")
+        _check(isinstance(byp, dict), path, f"{where}.by_phone.{ph}: must be an object")
         for param, t in byp.items():
-            _check(param in _PIDX, path, f"{where}.by_phone.{ph}.{param}: unknown parameter")
+            here = f"{where}.by_phone.{ph}.{param}"
+            _check(param in _PIDX, path, f"{here}: unknown parameter")
+            _check(isinstance(t, dict), path, f"{here}: a tree must be an object")
             try:
-                tree = Tree.from_json(t, where=f"{where}.by_phone.{ph}.{param}")
-            except ValueError as e:
-                raise FileFormatError(str(e), path=str(path)) from e
+                tree = Tree.from_json(t, where=here)
+            except (ValueError, TypeError, OverflowError, IndexError) as e:
+                # from_json names the field; numpy's own errors (ragged or non-numeric arrays) do not
+                msg = str(e) if str(e).startswith(here) else f"{here}: arrays must be numbers ({e})"
+                raise FileFormatError(msg.replace("\n", " "), path=str(path)) from e
             _check(int(tree.feature.max()) < len(names), path,
                    f"{where}.by_phone.{ph}.{param}: feature index out of range")
             out[(ph, param)] = tree

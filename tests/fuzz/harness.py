@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import re
 import warnings
 from pathlib import Path
@@ -25,6 +26,11 @@ from typing import Any, Callable
 from hypothesis import strategies as st
 
 from fapstream.errors import FileFormatError
+
+def examples(n: int) -> int:
+    """*n* in the suite; ``FAPSTREAM_FUZZ_EXAMPLES=20000`` for a long run outside it."""
+    return int(os.environ.get("FAPSTREAM_FUZZ_EXAMPLES", n))
+
 
 # words a mutation drops into a text file in place of one of its tokens
 HOSTILE_WORDS = [

@@ -17,7 +17,7 @@ from adapters import phonefiles
 from fapstream.errors import FileFormatError
 from fapstream.utterance import Utterance
 
-from .harness import check, deep_json, file_input
+from .harness import examples, check, deep_json, file_input
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "frontend"
 SEEDS = {
@@ -59,7 +59,7 @@ def test_samples_read(tmp_path, fmt, name):
 
 
 @pytest.mark.parametrize("fmt,name", CASES)
-@settings(max_examples=150)
+@settings(max_examples=examples(150))
 @given(data=st.data())
 def test_fuzzed_files_give_file_format_errors(tmp_path_factory, fmt, name, data):
     seed = (DATA / name).read_bytes()
@@ -70,7 +70,7 @@ def test_fuzzed_files_give_file_format_errors(tmp_path_factory, fmt, name, data)
     check(read_both(fmt), tmp_path_factory.mktemp("pf") / ("x" + SUFFIX[fmt]), blob)
 
 
-@settings(max_examples=150)
+@settings(max_examples=examples(150))
 @given(marks=st.lists(st.dictionaries(
     st.sampled_from(["time", "type", "value", "start", "end"]),
     st.one_of(st.none(), st.booleans(), st.integers(-10, 10**20), st.floats(), st.text(max_size=3),
@@ -86,7 +86,7 @@ def test_mocha_real_label_file(shared, tmp_path):
     assert isinstance(check(read_both("mocha"), tmp_path / "x.lab", seed), Utterance)
 
 
-@settings(max_examples=100)
+@settings(max_examples=examples(100))
 @given(data=st.data())
 def test_fuzzed_real_mocha_labels(shared, tmp_path_factory, data):
     seed = (shared / "data" / "mocha_timit_fsew0_001" / "fsew0_001.lab").read_bytes()
