@@ -58,33 +58,53 @@ def rotation(axis, angle: float) -> np.ndarray:
 
 
 class VertexNormals:
-    """Area-weighted vertex normals of one triangle mesh, via a sparse vertex-face matrix."""
+    """Area-weighted vertex normals of one triangle mesh, via a sparse vertex-face matrix.
+
+    Per frame: 3 one-dimensional gathers (x, y, z at all 3m corners), the edge
+    vectors and cross product in place on (3, m) float32 rows, one sparse
+    mat-vec with the block-diagonal incidence diag(A, A, A) (A: vertex x face,
+    1 where the vertex is a corner) and an in-place normalisation - ~20 %
+    faster than per-corner gathers + an (n, m) @ (m, 3) product, ~10x faster
+    than ``np.add.at`` at 20k vertices (benchmarks/rig.py).
+    """
 
     def __init__(self, F: np.ndarray, n_vertices: int) -> None:
         import scipy.sparse as sp
         F = np.asarray(F, dtype=np.int64)
         m = len(F)
+        self.m, self.n = m, n_vertices
         rows = F.reshape(-1)
         cols = np.repeat(np.arange(m), 3)
         self.A = sp.csr_matrix((np.ones(3 * m, np.float32), (rows, cols)), shape=(n_vertices, m))
+        self.A3 = sp.block_diag([self.A] * 3, format="csr").astype(np.float32)
         self.F0, self.F1, self.F2 = F[:, 0].copy(), F[:, 1].copy(), F[:, 2].copy()
+        self._corners = np.ascontiguousarray(F.T).reshape(-1)   # all F0, then F1, then F2
 
     def __call__(self, V: np.ndarray) -> np.ndarray:
-        # per-component 1-D gathers and a hand-written cross product: ~2x faster than
-        # V[F] (n, 3) gathers + np.cross at 20k vertices
+        m, n = self.m, self.n
         x, y, z = np.ascontiguousarray(np.asarray(V, np.float32).T)
-        F0, F1, F2 = self.F0, self.F1, self.F2
-        ax, ay, az = x[F0], y[F0], z[F0]
-        ux, uy, uz = x[F1] - ax, y[F1] - ay, z[F1] - az
-        wx, wy, wz = x[F2] - ax, y[F2] - ay, z[F2] - az
-        fn = np.empty((len(F0), 3), np.float32)
-        np.subtract(uy * wz, uz * wy, out=fn[:, 0])
-        np.subtract(uz * wx, ux * wz, out=fn[:, 1])
-        np.subtract(ux * wy, uy * wx, out=fn[:, 2])
-        vn = self.A @ fn
-        norm = np.sqrt(np.einsum("ij,ij->i", vn, vn))
-        vn /= np.maximum(norm, 1e-20)[:, None]
-        return vn
+        c = self._corners
+        X, Y, Z = x[c].reshape(3, m), y[c].reshape(3, m), z[c].reshape(3, m)
+        X[1:] -= X[0]
+        Y[1:] -= Y[0]
+        Z[1:] -= Z[0]
+        (ux, wx), (uy, wy), (uz, wz) = X[1:], Y[1:], Z[1:]
+        fn = np.empty(3 * m, np.float32)
+        fx, fy, fz = fn[:m], fn[m:2 * m], fn[2 * m:]
+        np.multiply(uy, wz, out=fx)
+        fx -= uz * wy
+        np.multiply(uz, wx, out=fy)
+        fy -= ux * wz
+        np.multiply(ux, wy, out=fz)
+        fz -= uy * wx
+        vn = (self.A3 @ fn).reshape(3, n)
+        inv = np.einsum("ij,ij->j", vn, vn)
+        np.sqrt(inv, out=inv)
+        np.maximum(inv, 1e-20, out=inv)
+        np.divide(1.0, inv, out=inv)
+        out = np.empty((n, 3), np.float32)
+        np.multiply(vn, inv, out=out.T)
+        return out
 
 
 class Rig:

@@ -279,6 +279,26 @@ def test_normals_are_unit_and_outward(rig):
     assert (n[front, 2] > 0.5).all()
 
 
+def test_normals_equal_the_naive_scatter_sum(rig):
+    """The sparse fast path = area-weighted normals by np.add.at in float64, on a posed,
+    randomly perturbed copy of every mesh (float32 result, C-contiguous)."""
+    rng = np.random.default_rng(7)
+    f = np.zeros(68)
+    f[[2, 4, 52]] = [500, 300, 200]
+    for name, V in rig.deform(f).items():
+        F = np.asarray(rig.face.meshes[name][1])
+        V = (V + rng.normal(scale=3e-4, size=V.shape)).astype(np.float32)
+        n = rig.normals(name, V)
+        assert n.dtype == np.float32 and n.shape == V.shape and n.flags.c_contiguous
+        Vd = V.astype(float)
+        fn = np.cross(Vd[F[:, 1]] - Vd[F[:, 0]], Vd[F[:, 2]] - Vd[F[:, 0]])
+        want = np.zeros_like(Vd)
+        for k in range(3):
+            np.add.at(want, F[:, k], fn)
+        want /= np.linalg.norm(want, axis=1, keepdims=True)
+        assert np.abs(n - want).max() < 1e-4, name
+
+
 def test_bad_fap_vector_shape(rig):
     with pytest.raises(ValueError, match="shape"):
         rig.deform(np.zeros(10))
