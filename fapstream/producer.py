@@ -343,6 +343,10 @@ class Producer:
     def _cancel_current(self) -> None:
         job = self._current
         assert job is not None
+        if job.end_reason == "cancelled":
+            # already ramping: a second ramp from a ramp frame would end later than
+            # 150 ms after the first cancel
+            return
         job.end_reason = "cancelled"
         job.audio_chunks = job.audio_chunks[:job.i_audio]  # unsent audio is dropped
         last = job.last_sent

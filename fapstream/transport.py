@@ -44,8 +44,7 @@ __all__ = ["Publisher", "Subscriber", "SubscriberCore", "load_key", "DEFAULT_HWM
 
 DEFAULT_HWM = 1000             # messages per subscriber pipe (~16 s at 60 fps): finite, never blocks
 LOST_AFTER_NS = 750_000_000    # DESIGN §6: 3 missed heartbeats (every 250 ms) = producer lost
-_RCVMORE = int(zmq.RCVMORE)    # plain ints: enum members cost a call each time they are used
-_NOBLOCK = int(zmq.NOBLOCK)
+_NOBLOCK = int(zmq.NOBLOCK)     # plain ints: enum members cost a call each time they are used
 _SNDMORE_NOBLOCK = int(zmq.SNDMORE | zmq.DONTWAIT)
 _DRAIN_EVERY = 256             # read XPUB subscription notices every N sends (cheap, bounded queue)
 
@@ -250,8 +249,11 @@ class SubscriberCore:
             return self._bad(DecodeError(f"expected 2 frames [topic, payload], got {len(parts)}"))
         return self.on_message(parts[0], parts[1])
 
-    def on_message(self, raw_topic: bytes, payload: bytes) -> Any | None:
-        """A received ``[topic, payload]`` -> a typed message, or None when skipped."""
+    def on_message(self, raw_topic: bytes, payload: bytes | memoryview) -> Any | None:
+        """A received ``[topic, payload]`` -> a typed message, or None when skipped.
+
+        *payload* may be a memoryview of the received frame: nothing keeps it.
+        """
         self._last_ns = self.clock()
         self.lost = False
         self.received += 1
@@ -390,16 +392,16 @@ class Subscriber:
         sock = self._sock
         deadline = None if timeout_ms is None else time.monotonic_ns() + timeout_ms * 1_000_000
         wait_ms = 0  # look at what is queued before judging silence: a backlog is not silence
+        pending = core._pending
         while True:
-            local = core.pop_pending()
-            if local is not None:
-                return local
+            if pending:
+                return pending.pop(0)
             try:  # fast path: a message is waiting (no poller is built per call)
-                raw_topic = sock.recv(_NOBLOCK)
+                first = sock.recv(_NOBLOCK, copy=False)
             except zmq.Again:
-                raw_topic = None
-            if raw_topic is not None:
-                msg = self._finish(raw_topic)
+                first = None
+            if first is not None:
+                msg = self._finish(first)
                 if msg is not None:
                     return msg
                 continue
@@ -415,19 +417,25 @@ class Subscriber:
                     return None
                 wait_ms = min(wait_ms, -(-left_ns // 1_000_000))
 
-    def _finish(self, raw_topic: bytes) -> Any | None:
-        # getsockopt with a plain int: the `rcvmore` attribute goes through pyzmq's
-        # option lookup and costs more than decoding the frame
-        get = self._sock.getsockopt
-        if not get(_RCVMORE):
+    def _finish(self, first: zmq.Frame) -> Any | None:
+        # Frames without a copy: a zmq.Frame says `more` itself (no getsockopt
+        # round trip) and the payload is decoded straight from its buffer
+        # (msgspec copies what it keeps). Measured on tcp loopback, 586-byte
+        # frames: 1.6 us per [topic, payload] against 2.1 us for two copying
+        # recv() calls with getsockopt(RCVMORE) after each.
+        raw_topic = first.bytes
+        if not first.more:
             return self._core.on_raw([raw_topic])
-        payload = self._sock.recv()
-        if get(_RCVMORE):  # more than two frames: read them all, count one malformed message
-            parts = [raw_topic, payload]
-            while get(_RCVMORE):
-                parts.append(self._sock.recv())
+        recv = self._sock.recv
+        second = recv(copy=False)
+        if second.more:  # more than two frames: read them all, count one malformed message
+            parts = [raw_topic, second.bytes]
+            part = second
+            while part.more:
+                part = recv(copy=False)
+                parts.append(part.bytes)
             return self._core.on_raw(parts)
-        return self._core.on_message(raw_topic, payload)
+        return self._core.on_message(raw_topic, second.buffer)
 
     def __iter__(self) -> Iterator[Any]:
         while not self._closed:

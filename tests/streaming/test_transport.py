@@ -102,6 +102,31 @@ def test_malformed_payloads_are_counted_and_skipped(pair):
     assert sub.malformed == 5
 
 
+def test_wrong_frame_counts_are_one_malformed_message_each(pair):
+    # the subscriber reads frames without copying and follows zmq's `more` flag itself:
+    # a 1-, 3- or 4-frame message is consumed whole and counted once, the next one is fine
+    pub, sub, _ = pair
+    good = Encoder().encode(frame(1))
+    raw = pub._sock
+    raw.send(b"s/frame")
+    raw.send_multipart([b"s/frame", good, b"extra"])
+    raw.send_multipart([b"s/frame", good, b"x", b"y"])
+    pub.send_raw(b"s/frame", good)
+    assert drain(sub, 1) == [frame(1)]
+    assert (sub.malformed, sub.received, sub.dropped) == (3, 4, 0)
+
+
+def test_strict_subscriber_refuses_a_three_frame_message(port):
+    pub = Publisher(f"tcp://127.0.0.1:{port}")
+    with pub, Subscriber(pub.endpoint, stream="s", strict=True) as sub:
+        assert pub.wait_for_subscriber(5000)
+        pub._sock.send_multipart([b"s/frame", Encoder().encode(frame(0)), b"extra"])
+        with pytest.raises(DecodeError, match="expected 2 frames \\[topic, payload\\], got 3"):
+            sub.recv(timeout_ms=2000)
+        pub.send(frame(1))
+        assert sub.recv(timeout_ms=2000) == frame(1)  # the stream goes on after the error
+
+
 def test_strict_subscriber_raises_naming_the_field(port):
     pub = Publisher(f"tcp://127.0.0.1:{port}")
     with pub, Subscriber(pub.endpoint, stream="s", strict=True) as sub:

@@ -89,5 +89,109 @@ def test_python_example_runs_against_the_producer(tmp_path, ports):
     assert any(f[2] not in ("None", "0") for f in frames), "no frame drove FAP 3 (open_jaw)"
 
 
+class _ManualClock:
+    def __init__(self) -> None:
+        self.now_ns = 1_000_000_000
+
+    def __call__(self) -> int:
+        return self.now_ns
+
+    def sleep(self, seconds: float) -> None:
+        self.now_ns += max(1, int(round(seconds * 1e9)))
+
+
+def test_sockets_section_says_what_the_publisher_is(port):
+    import zmq
+
+    from fapstream.transport import Publisher
+
+    assert "binds an **XPUB** socket with `ZMQ_XPUB_NODROP`" in DOC
+    assert "encrypts **both** sockets, data and control" in DOC
+    with Publisher(f"tcp://127.0.0.1:{port}", hwm=1) as pub:
+        assert pub._sock.type == zmq.XPUB
+        sub = zmq.Context.instance().socket(zmq.SUB)   # a plain SUB is all a client needs
+        sub.linger = 0
+        sub.rcvhwm = 1
+        sub.setsockopt(zmq.SUBSCRIBE, b"s/")
+        sub.connect(pub.endpoint)
+        try:
+            assert pub.wait_for_subscriber(5000)
+            hb = wire.Heartbeat(v=1, stream="s", pts_ns=1, wall_ns=2)
+            sent = [pub.send(hb) for _ in range(20000)]   # nobody reads: the pipe fills up
+            assert sent[0] and not all(sent)
+            assert pub.dropped == sent.count(False) > 0    # refused and counted, not hidden
+            assert sub.poll(2000) and sub.recv_multipart()[0] == b"s/event"
+        finally:
+            sub.close(0)
+
+
+def test_cancel_and_shutdown_are_as_documented(port):
+    """§8/§9: cancel replies, queued cancel (no utterance event), ramp without phone,
+    a second cancel keeps the 150 ms bound, shutdown: end without a ramp, queue dropped."""
+    import msgspec
+
+    from fapstream.producer import CANCEL_RAMP_NS, Producer
+    from fapstream.synth import synthesize
+    from fapstream.transport import Subscriber
+
+    for phrase in ("they\n  **omit `phone`**", "no `utterance` event and no frame were ever sent",
+                   "**without a ramp**", '`{"ok": true, "utt": nil}`',
+                   "drops the queued utterances without an `end` each"):
+        assert phrase in DOC, phrase
+    clock = _ManualClock()
+    p = Producer(f"tcp://127.0.0.1:{port}", None, synthesize=synthesize, clock=clock,
+                 sleep=clock.sleep, fps=25)
+    sub = Subscriber(p.pub_endpoint, stream="default", clock=clock)
+    got: list = []
+
+    def run(ns: int) -> None:
+        end = clock() + ns
+        while clock() < end:
+            clock.now_ns = max(min(p.step(), end), clock() + 1)
+        p.step()
+        while (m := sub.recv(timeout_ms=200)) is not None:
+            got.append(m)
+
+    try:
+        assert p.publisher.wait_for_subscriber(5000)
+        text = "Dobrý den, já jsem mluvící hlava a umím česky."
+        a, b, c = p.say(text), p.say("ahoj"), p.say(text)
+        run(600_000_000)
+        assert p.cancel(b.utt).utt == b.utt            # queued: cancelled
+        assert p.cancel(b.utt).utt is None             # nothing matches any more
+        n_shown = sum(isinstance(m, wire.Frame) and m.utt == a.utt for m in got)
+        assert n_shown > 0
+        assert p.cancel().utt == a.utt                 # the current one: ramp
+        run(40_000_000)
+        assert p.cancel().utt == a.utt                 # again while ramping: same id, same ramp
+        run(2 * 10**9)                                 # a ends, c speaks
+        assert p.status().utt == c.utt
+        d = p.say("nazdar")                            # still queued at shutdown
+        stop_ns = clock()
+        p.shutdown()
+        while (m := sub.recv(timeout_ms=500)) is not None:
+            got.append(m)
+    finally:
+        sub.close()
+        p.close()
+    events = [(type(m).__name__, m.utt, getattr(m, "reason", None)) for m in got
+              if isinstance(m, (wire.UtteranceMsg, wire.End))]
+    assert events == [("UtteranceMsg", a.utt, None), ("End", b.utt, "cancelled"),
+                      ("End", a.utt, "cancelled"), ("UtteranceMsg", c.utt, None),
+                      ("End", c.utt, "cancelled")], events   # no utterance for b, no end for d
+    assert d.utt not in {m.utt for m in got if hasattr(m, "utt")}
+    frames_a = [m for m in got if isinstance(m, wire.Frame) and m.utt == a.utt]
+    shown, ramp = frames_a[n_shown - 1], frames_a[n_shown:]
+    assert ramp and all(f.phone is msgspec.UNSET for f in ramp)
+    assert ramp[-1].t_ns - shown.t_ns <= CANCEL_RAMP_NS and not ramp[-1].fap_values().any()
+    frames_c = [m for m in got if isinstance(m, wire.Frame) and m.utt == c.utt]
+    end_c = next(m for m in got if isinstance(m, wire.End) and m.utt == c.utt)
+    assert frames_c and frames_c[-1].fap_values().any()   # shutdown: no ramp to rest
+    assert got.index(end_c) == len(got) - 1 or not isinstance(got[got.index(end_c) + 1], wire.Frame)
+    assert end_c.pts_ns == stop_ns
+    seqs = [m.seq for m in got if isinstance(m, wire.Frame)]
+    assert seqs == list(range(len(seqs)))
+
+
 if __name__ == "__main__":  # pragma: no cover
     sys.exit(pytest.main([__file__]))
