@@ -135,9 +135,12 @@ def read_lab(path, lang: str, *, mocha: bool = False) -> Utterance:
         try:
             a, b = float(parts[0]), float(parts[1])
         except ValueError:
-            raise FileFormatError(f"times must be numbers, got {parts[0]!r} {parts[1]!r}",
+            raise FileFormatError(f"times must be numbers, got {parts[0][:40]!r} {parts[1][:40]!r}",
                                   path=path, line=lineno) from None
         scale = 100 if integer else 1e9
+        if not all(math.isfinite(x) and abs(x * scale) < 1e18 for x in (a, b)):
+            raise FileFormatError(f"times must be finite and under 1e9 s, got {parts[0][:40]!r} "
+                                  f"{parts[1][:40]!r}", path=path, line=lineno)
         rows.append((round(a * scale), round(b * scale), parts[2], lineno))
     return Utterance(lang, _segments(rows, lang, path, mocha), None)
 
@@ -162,13 +165,22 @@ def read_textgrid(path, lang: str) -> Utterance:
                     chosen)
     if not iv:
         raise FileFormatError("interval tier has no intervals", path=path)
-    rows = [(round(float(a) * 1e9), round(float(b) * 1e9), t.replace('""', '"').strip())
-            for a, b, t in iv]
+    rows = []
+    for a, b, t in iv:
+        try:
+            xa, xb = float(a), float(b)
+        except ValueError:
+            xa = xb = math.nan
+        if not all(math.isfinite(x) and abs(x) < 1e9 for x in (xa, xb)):
+            raise FileFormatError(f"interval times must be finite numbers under 1e9 s, got {a[:40]!r} "
+                                  f"{b[:40]!r}", path=path)
+        rows.append((round(xa * 1e9), round(xb * 1e9), t.replace('""', '"').strip()))
     return Utterance(lang, _segments(rows, lang, path, mocha=False), None)
 
 
 def read_wav(path) -> AudioClip:
     """A 16-bit PCM RIFF .wav as an ``AudioClip`` (stdlib ``wave``)."""
+    import struct
     import wave
 
     try:
@@ -178,8 +190,11 @@ def read_wav(path) -> AudioClip:
                                       path=str(path))
             raw = w.readframes(w.getnframes())
             ch, rate = w.getnchannels(), w.getframerate()
-    except (wave.Error, EOFError) as e:
-        raise FileFormatError(f"not a PCM .wav: {e}", path=str(path)) from e
+    except (wave.Error, EOFError, RuntimeError, struct.error) as e:  # stdlib wave raises all of these
+        raise FileFormatError(f"not a PCM .wav: {e or type(e).__name__}", path=str(path)) from e
+    if ch < 1 or rate <= 0:
+        raise FileFormatError(f"not a PCM .wav: {ch} channels at {rate} Hz", path=str(path))
+    raw = raw[:len(raw) // (2 * ch) * (2 * ch)]  # a truncated file ends inside a frame
     samples = np.frombuffer(raw, dtype="<i2").astype(np.int16)
     return AudioClip(samples.reshape(-1, ch) if ch > 1 else samples, rate)
 
@@ -229,8 +244,13 @@ def read_mocha(ema_path, lab_path=None, *, rate_hz: float = 100.0) -> Recording:
 def read_csv(csv_path, labels_path, lang: str) -> Recording:
     """A generic CSV of normalised parameter tracks + a TextGrid or .lab of phones."""
     csv_path, labels_path = Path(csv_path), Path(labels_path)
-    with open(csv_path, newline="", encoding="utf-8") as f:
-        rows = list(csv.reader(f))
+    try:
+        with open(csv_path, newline="", encoding="utf-8") as f:
+            rows = list(csv.reader(f))
+    except UnicodeDecodeError as e:
+        raise FileFormatError(f"not UTF-8 text (byte {e.start})", path=str(csv_path)) from None
+    except csv.Error as e:
+        raise FileFormatError(f"not CSV: {e}", path=str(csv_path)) from None
     if not rows:
         raise FileFormatError("empty CSV", path=str(csv_path))
     header = [h.strip() for h in rows[0]]
