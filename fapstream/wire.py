@@ -437,6 +437,8 @@ class Encoder:
 
     def encode(self, msg: Any) -> bytes:
         data = self._enc.encode(msg)
+        if len(data) <= MAX_DATA_MESSAGE:  # the smallest limit: within every one (fast path)
+            return data
         limit = _size_limit(msg)
         if len(data) > limit:
             raise ValueError(f"{type(msg).__name__} of {len(data)} bytes exceeds the "
