@@ -33,6 +33,7 @@ else built.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -118,17 +119,24 @@ def load_table(path: str | Path, *, name: str | None = None) -> dict[str, Any]:
 # ------------------------------------------------------------------ ARKit
 
 
+def _finite(x: int | float) -> bool:
+    try:
+        return math.isfinite(x)
+    except OverflowError:  # an integer too large for a float
+        return False
+
+
 def _fap_vector(faps: Mapping[str, Any], *, where: str, path: str) -> np.ndarray:
     vec = np.zeros(N_FAPS)
     for key, value in faps.items():
         try:
-            f = fap(int(key)) if str(key).isdigit() else fap(str(key))
+            f = fap(int(key)) if str(key).isascii() and str(key).isdigit() else fap(str(key))
         except KeyError as e:
             raise FileFormatError(f"{where}: {e.args[0]}", path=path) from None
         if f.number <= 2:
             raise FileFormatError(f"{where}: FAP {f.number} ({f.name}) is high-level; "
                                   "only FAPs 3..68 map to shapes", path=path)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not np.isfinite(value):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not _finite(value):
             raise FileFormatError(f"{where}: {f.name} = {value!r} is not a finite number", path=path)
         vec[f.index] = float(value)
     return vec
@@ -168,6 +176,8 @@ class ArkitMap:
         cols: dict[str, np.ndarray] = {}
         no_inverse: set[str] = set()
         for i, row in enumerate(rows):
+            if not isinstance(row, Mapping):
+                raise FileFormatError(f"shape[{i}]: expected a table, got {row!r}", path=path)
             name = row.get("name")
             where = f"shape[{i}] ({name})"
             if name not in ARKIT_SHAPES:

@@ -18,6 +18,7 @@ Quaternions are stored x, y, z, w (``GfQuatf`` memory order).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -161,7 +162,7 @@ class FaceMapping:
 def _axis(value: Any, where: str, path: str) -> tuple[float, float, float]:
     if isinstance(value, str) and value in _AXES:
         return _AXES[value]
-    if isinstance(value, list) and len(value) == 3 and all(isinstance(x, (int, float)) for x in value):
+    if isinstance(value, list) and len(value) == 3 and all(_number(x) for x in value):
         a = np.asarray(value, dtype=float)
         n = float(np.linalg.norm(a))
         if n > 0:
@@ -170,9 +171,22 @@ def _axis(value: Any, where: str, path: str) -> tuple[float, float, float]:
                           path=path)
 
 
-def _fap_number(key: Any, where: str, path: str) -> int:
+def _number(x: Any) -> bool:
+    """A finite int or float (not a bool, not an int too large for a float)."""
+    if isinstance(x, bool) or not isinstance(x, (int, float)):
+        return False
     try:
-        f = fap(int(key)) if isinstance(key, int) or str(key).isdigit() else fap(str(key))
+        return math.isfinite(x)
+    except OverflowError:
+        return False
+
+
+def _fap_number(key: Any, where: str, path: str) -> int:
+    if isinstance(key, bool) or not isinstance(key, (int, str)):
+        raise FileFormatError(f"{where}: fap = {key!r} must be a FAP name or number", path=path)
+    try:
+        digits = isinstance(key, str) and key.isascii() and key.isdigit()
+        f = fap(int(key)) if isinstance(key, int) or digits else fap(str(key))
     except KeyError as e:
         raise FileFormatError(f"{where}: {e.args[0]}", path=path) from None
     if f.number <= 2:
@@ -202,6 +216,12 @@ def load_face_mapping(path: str | Path) -> FaceMapping:
 
     t = load_table(path, name="usd-face")
     p = t["_path"]
+    for key in ("skeleton", "animation"):
+        if t.get(key) is not None and not isinstance(t[key], str):
+            raise FileFormatError(f"{key} = {t[key]!r} must be a prim path string", path=p)
+    for key in ("blendshapes", "joints"):
+        if not isinstance(t.get(key) or {}, Mapping):
+            raise FileFormatError(f"{key}: expected a table, got {t[key]!r}", path=p)
     shapes = []
     for name, rule in (t.get("blendshapes") or {}).items():
         where = f"blendshapes.{name}"
@@ -222,13 +242,14 @@ def load_face_mapping(path: str | Path) -> FaceMapping:
         gains = np.zeros(N_FAPS)
         for k, full in rule["faps"].items():
             n = _fap_number(k, f"{where}.faps", p)
-            if isinstance(full, bool) or not isinstance(full, (int, float)) or full == 0:
+            if not _number(full) or full == 0:
                 raise FileFormatError(f"{where}.faps.{k}: full = {full!r} must be a nonzero number "
                                       "(FAP units at weight 1)", path=p)
             gains[n - 1] = 1.0 / float(full)
         clamp = rule.get("clamp", [0.0, 1.0])
         if clamp is not False:
-            if not (isinstance(clamp, list) and len(clamp) == 2 and clamp[0] < clamp[1]):
+            if not (isinstance(clamp, list) and len(clamp) == 2 and all(_number(x) for x in clamp)
+                    and clamp[0] < clamp[1]):
                 raise FileFormatError(f"{where}.clamp: {clamp!r} must be [lo, hi] with lo < hi, "
                                       "or false", path=p)
             clamp = (float(clamp[0]), float(clamp[1]))
@@ -236,13 +257,18 @@ def load_face_mapping(path: str | Path) -> FaceMapping:
     joints: dict[str, list] = {}
     for jname, spec in (t.get("joints") or {}).items():
         chans = []
+        if not isinstance(spec, Mapping):
+            raise FileFormatError(f"joints.{jname}: expected a table, got {spec!r}", path=p)
         for kind in ("rotate", "translate"):
+            if not isinstance(spec.get(kind, []), list):
+                raise FileFormatError(f"joints.{jname}.{kind}: expected a list of "
+                                      "{ fap, axis, per_unit } tables", path=p)
             for i, ch in enumerate(spec.get(kind, [])):
                 where = f"joints.{jname}.{kind}[{i}]"
                 if not isinstance(ch, Mapping) or "fap" not in ch or "per_unit" not in ch:
                     raise FileFormatError(f"{where}: needs fap, axis and per_unit", path=p)
                 per = ch["per_unit"]
-                if isinstance(per, bool) or not isinstance(per, (int, float)):
+                if not _number(per):
                     raise FileFormatError(f"{where}: per_unit = {per!r} is not a number", path=p)
                 chans.append((kind, _fap_number(ch["fap"], where, p),
                               _axis(ch.get("axis"), where, p), float(per)))

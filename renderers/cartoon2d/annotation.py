@@ -163,10 +163,14 @@ def load_annotation(path: str | Path) -> Annotation:
         text = path.read_text(encoding="utf-8")
     except OSError as e:
         raise FileFormatError(f"cannot read annotation: {e.strerror or e}", path=str(path)) from e
+    except UnicodeDecodeError as e:
+        raise FileFormatError(f"not UTF-8 text (byte {e.start})", path=str(path)) from None
     try:
         obj = json.loads(text)
     except json.JSONDecodeError as e:
         raise FileFormatError(f"not JSON: {e.msg}", path=str(path), line=e.lineno) from e
+    except RecursionError:
+        raise FileFormatError("not JSON: nested too deeply", path=str(path)) from None
     ann = parse_annotation(obj, path=str(path))
     ann.path = path
     return ann

@@ -124,9 +124,9 @@ hostile_value = st.sampled_from(HOSTILE_VALUES).map(copy.deepcopy)
 
 
 @st.composite
-def json_mutant(draw, seed: Any) -> str:
-    """1-3 edits of the parsed JSON *seed*: a value replaced, a key dropped or added."""
-    obj = json.loads(json.dumps(seed))
+def tree_mutant(draw, seed: Any) -> Any:
+    """1-3 edits of the parsed JSON/TOML *seed*: a value replaced, a key dropped or added."""
+    obj = copy.deepcopy(seed)
     for _ in range(draw(st.integers(1, 3))):
         paths = _paths(obj)
         path = draw(st.sampled_from(paths[1:] or paths))
@@ -146,11 +146,46 @@ def json_mutant(draw, seed: Any) -> str:
                 draw(hostile_value)
         else:
             parent.insert(path[-1], draw(hostile_value))
-    return json.dumps(obj)  # NaN / Infinity written as Python's json does
+    return obj
 
 
-def file_input(seed: bytes, *, text: bool = True, tree: Any = None) -> st.SearchStrategy[bytes]:
-    """Arbitrary bytes, or a mutant of *seed* (bytes / text / JSON tree level)."""
+def json_mutant(seed: Any) -> st.SearchStrategy[str]:
+    return tree_mutant(seed).map(json.dumps)  # NaN / Infinity written as Python's json does
+
+
+def toml_loads(data: bytes) -> Any:
+    from fapstream.mappings import _toml  # tomllib, or tomli on Python 3.10
+
+    return _toml().loads(data.decode("utf-8"))
+
+
+def toml_value(v: Any) -> str:
+    """*v* as a TOML inline value (``None``, which TOML lacks, becomes an empty array)."""
+    if v is None:
+        return "[]"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return "nan" if v != v else "inf" if v == float("inf") else "-inf" if v == -float("inf") else repr(v)
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    return "{ " + ", ".join(f"{json.dumps(str(k))} = {toml_value(x)}" for k, x in v.items()) + " }"
+
+
+def toml_dumps(obj: Any) -> str:
+    """A TOML document of *obj*: one ``key = inline value`` line per top-level key."""
+    if not isinstance(obj, dict):
+        return f"x = {toml_value(obj)}\n"
+    return "".join(f"{json.dumps(str(k))} = {toml_value(v)}\n" for k, v in obj.items())
+
+
+def file_input(seed: bytes, *, text: bool = True, tree: Any = None,
+               toml: Any = None) -> st.SearchStrategy[bytes]:
+    """Arbitrary bytes, or a mutant of *seed* (bytes / text / JSON or TOML tree level)."""
     options = [st.binary(max_size=600), byte_mutant(seed)]
     if text:
         s = seed.decode("utf-8-sig")
@@ -158,6 +193,8 @@ def file_input(seed: bytes, *, text: bool = True, tree: Any = None) -> st.Search
         options.append(st.text(max_size=300).map(lambda t: t.encode("utf-8", "surrogatepass")))
     if tree is not None:
         options.append(json_mutant(tree).map(str.encode))
+    if toml is not None:
+        options.append(tree_mutant(toml).map(toml_dumps).map(str.encode))
     return st.one_of(options)
 
 
