@@ -40,7 +40,7 @@ __all__ = ["Binding", "bind", "edge_graph", "weights_of", "SCHEMES"]
 
 log = logging.getLogger(__name__)
 SCHEMES = ("extended", "basic")
-_CACHE_VERSION = 5
+_CACHE_VERSION = 6
 _LOWER_LIP_POINTS = ("2.3", "2.8", "2.9", "8.2", "8.7", "8.8")
 
 
@@ -306,6 +306,23 @@ def jaw_weights(face: Face, transfer: dict[str, float] | None = None) -> np.ndar
     inv = 1.0 / np.maximum(G, 1e-9) ** 2
     w = (inv * vals[:, None]).sum(0) / inv.sum(0)
     w[idx] = vals
+    # the inner-lip corners (2.4/2.5, when neither list names them) move with a share of the
+    # lower lip's drag (``corner_share``, default 0.5: between the fixed upper lip and the
+    # dragged lower one), blended in locally (up to 0.9 x the geodesic distance to the nearest
+    # other anchor, so every anchor keeps its value): the opening tapers into the corners
+    # instead of ending square
+    lower = [target[p] for p in ("2.3", "2.8", "2.9") if p in target]
+    corner_share = jaw.get("corner_share", 0.5)
+    corners = [face.fp_vertex[p][1] for p in ("2.4", "2.5")
+               if p not in target and face.fp_vertex.get(p, (None,))[0] == skin]
+    if lower and corner_share is not None and corners:
+        Gc = dijkstra(graph, directed=False, indices=corners)
+        Gc = np.where(np.isfinite(Gc), Gc, 1e9).min(0)
+        rc = 0.9 * float(Gc[idx].min())
+        if rc > 0:
+            g = np.clip(1.0 - Gc / rc, 0.0, 1.0)
+            g = g * g * (3 - 2 * g)
+            w = w + (float(corner_share) * float(np.mean(lower)) - w) * g
     radius = jaw.get("radius")
     if radius is None:
         radius = 0.6 * (face.feature_points["9.15"][1] - face.feature_points["2.1"][1]) * 2 \

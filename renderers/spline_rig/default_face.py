@@ -72,6 +72,8 @@ LID_UP = 0.0052          # upper lid edge above EYE_Y at the middle of the openi
 LID_DOWN = 0.0044        # lower lid edge below EYE_Y
 LID_GAP = 0.0011         # lid skin in front of the eyeball surface
 HAIR_THICKNESS = 0.0045  # hair stands off the scalp by this much
+# inner-lip flange rings: (distance back into the mouth, distance away from the mouth line) in m
+FLANGE = ((0.0014, -0.0003), (0.0032, 0.0007), (0.0052, 0.0026))
 PUPIL_ANGLE = 0.17       # pupil and iris edges: polar angle (rad) from the eyeball's front pole
 IRIS_ANGLE = 0.50
 Y_SUBNASALE = -0.0255    # 9.15, bottom of the nose
@@ -366,6 +368,51 @@ def _build_skin(n_rows=104, n_cols=96):
     F = np.array(tris, dtype=np.int64)
     F = _orient_outward(V, F)
 
+    # inner-lip flange: from each slit copy the lip surface rolls back into the mouth
+    # (FLANGE rings per mouth column, thinning towards the corners), so an open mouth
+    # shows a rounded lip of some thickness instead of the edge of a sheet
+    mc = np.sort(mouth_cols)
+    assert np.all(np.diff(mc) == 1), "mouth columns must be contiguous"
+    corner_cols = (int(mc[0]) - 1, int(mc[-1]) + 1)
+    flange: dict[tuple[int, int, int], int] = {}          # (side +1 up / -1 low, column, ring) -> vertex
+    fl_verts = []
+    nxt = len(V)
+    for side in (1, -1):
+        for c in mc:
+            base = idx[r_m, c] if side > 0 else lower_m[c]
+            P0 = V[base]
+            x_corner = abs(V[idx[r_m, corner_cols[0 if P0[0] < 0 else 1]], 0])
+            taper = float(np.clip(1 - (P0[0] / x_corner) ** 2, 0, 1)) ** 0.5
+            inward = np.array([0.0, 0.0, 0.050]) - np.array([P0[0], 0.0, P0[2]])
+            inward /= np.linalg.norm(inward)
+            flange[side, int(c), 0] = int(base)
+            for k, (back, rise) in enumerate(FLANGE, 1):
+                sc = 0.1 + 0.9 * taper
+                fl_verts.append(P0 + inward * back * sc + np.array([0.0, side * rise * sc, 0.0]))
+                flange[side, int(c), k] = nxt
+                nxt += 1
+    V = np.vstack([V, np.array(fl_verts)])
+    ft = []
+    nk = len(FLANGE)
+    for side in (1, -1):
+        for c, c2 in zip(mc[:-1], mc[1:]):
+            for k in range(nk):
+                a, b = flange[side, int(c), k], flange[side, int(c2), k]
+                d, e = flange[side, int(c), k + 1], flange[side, int(c2), k + 1]
+                # diagonals mirror across the midline as in _grid_faces (symmetric zones)
+                ft += [(a, d, e), (a, e, b)] if left_of_col[c] else [(a, d, b), (b, d, e)]
+        for c, cc in ((int(mc[0]), corner_cols[0]), (int(mc[-1]), corner_cols[1])):
+            corner = idx[r_m, cc]
+            for k in range(nk):
+                ft.append((corner, flange[side, c, k], flange[side, c, k + 1]))
+    ft = np.array(ft, dtype=np.int64)
+    # the side that faces the open mouth: down under the upper lip, up over the lower one
+    n_ft = np.cross(V[ft[:, 1]] - V[ft[:, 0]], V[ft[:, 2]] - V[ft[:, 0]])
+    want = np.where(np.arange(len(ft)) < len(ft) // 2, -1.0, 1.0)
+    flip = n_ft[:, 1] * want < 0
+    ft[flip] = ft[flip][:, [0, 2, 1]]
+    F = np.vstack([F, ft])
+
     # mirror map of every vertex
     mir = np.empty(len(V), dtype=np.int64)
     mir_grid = idx[:, mirror_col]
@@ -375,7 +422,10 @@ def _build_skin(n_rows=104, n_cols=96):
     for c, v in lower_e.items():
         mir[v] = lower_e[mirror_col[c]]
     mir[pole] = pole
-    info = dict(idx=idx, r_m=r_m, r_e=r_e, lower_m=lower_m, lower_e=lower_e, a_cols=a_cols,
+    for (side, c, k), v in flange.items():
+        if k > 0:
+            mir[v] = flange[side, int(mirror_col[c]), k]
+    info = dict(flange=flange, idx=idx, r_m=r_m, r_e=r_e, lower_m=lower_m, lower_e=lower_e, a_cols=a_cols,
                 mouth_cols=mouth_cols, eye_cols=eye_cols, mirror=mir, s_rows=s_rows, pole=pole)
     return V, F, info
 
@@ -394,7 +444,7 @@ def _skin_colors(V, info):
         + 0.0012 * _gauss(ax, 0.0055, 0.0035) - 0.0006 * _gauss(x, 0, 0.002)
     hl = 0.0102 * np.clip(1 - (x / (MOUTH_CORNER_X - 0.0005)) ** 2, 0, 1) ** 0.65
     dy = y - Y_MOUTH
-    lip = np.where(dy >= 0, _smooth(0.0006, -0.0004, dy - hu), _smooth(0.0006, -0.0004, -dy - hl))
+    lip = np.where(dy >= 0, _smooth(0.0011, -0.0009, dy - hu), _smooth(0.0011, -0.0009, -dy - hl))
     lip *= front * (ax < MOUTH_CORNER_X + 0.002)
     col = col * (1 - lip[:, None]) + lip[:, None] * np.array(_LIP)
     # nostrils: dark under the nose tip
@@ -435,7 +485,7 @@ def _teeth(upper: bool):
     """An arch of teeth behind the lips: a thin band following a U-shaped curve."""
     n_arch, rows = 44, 5
     phi = np.linspace(-1.35, 1.35, n_arch)
-    front_z = 0.0845 if upper else 0.0825
+    front_z = 0.0845 if upper else 0.0805
     rx = 0.0215 if upper else 0.0200
     depth = 0.030
     ax = rx * np.sin(phi)
@@ -448,7 +498,7 @@ def _teeth(upper: bool):
         edge = Y_MOUTH - 0.0012 + scallop + 0.0025 * k ** 2
         root = Y_MOUTH + 0.0085
     else:
-        edge = Y_MOUTH - 0.0030 - scallop - 0.0020 * k ** 2
+        edge = Y_MOUTH - 0.0008 - scallop - 0.0020 * k ** 2
         root = Y_MOUTH - 0.0120
     thick = 0.0030 + 0.0035 * k
     nx, nz = np.sin(phi), np.cos(phi)  # outward arch normal (approx.)
@@ -558,9 +608,15 @@ def _eye(side):
 
 def _cavity():
     V, F, _ = _sphere(14, 20)
-    V = V * np.array([0.026, 0.021, 0.030]) + np.array([0.0, Y_MOUTH - 0.006, 0.058])
+    # a rounded box (super-ellipsoid, exponent 0.6): wide enough to stay behind the mouth
+    # corners when they stretch, shallow enough not to poke out in front of the chin
+    V = np.sign(V) * np.abs(V) ** 0.6
+    V = V * np.array([0.037, 0.028, 0.031]) + np.array([0.0, Y_MOUTH - 0.009, 0.053])
     F = _orient_outward(V, F, inward=True)
-    col = np.tile(np.array([0.22, 0.05, 0.06, 1.0]), (len(V), 1)).astype(np.float32)
+    # dark red, darkest at the back (the throat)
+    depth = np.clip((0.086 - V[:, 2]) / 0.064, 0, 1)
+    rgb = (1 - depth[:, None]) * np.array([0.20, 0.05, 0.06]) + depth[:, None] * np.array([0.05, 0.01, 0.015])
+    col = np.concatenate([rgb, np.ones((len(V), 1))], 1).astype(np.float32)
     return V, F, col
 
 
@@ -600,6 +656,13 @@ def build(n_rows: int = 104, n_cols: int = 96) -> DefaultFace:
     """
     V, F, info = _build_skin(n_rows, n_cols)
     colors, hair = _skin_colors(V, info)
+    # the inner lip darkens as it rolls into the mouth (wet mucosa, in shadow)
+    inner = np.array([0.42, 0.13, 0.15])
+    fl_idx = np.array([v for (_, _, k), v in info["flange"].items() if k > 0], dtype=np.int64)
+    for (_, _, k), v in info["flange"].items():
+        if k > 0:
+            t = k / len(FLANGE)
+            colors[v, :3] = (1 - t) * np.array(_LIP) * 0.92 + t * inner
     # hair has volume: lift the hair region off the scalp (a soft ridge at the hairline)
     out_dir = V - np.array([0.0, 0.0, -0.005])
     out_dir /= np.maximum(np.linalg.norm(out_dir, axis=1), 1e-9)[:, None]
@@ -636,6 +699,7 @@ def build(n_rows: int = 104, n_cols: int = 96) -> DefaultFace:
     fp["2.9"] = ("skin", lower_m[cr])
 
     skin_front = V[:, 2] > 0.02
+    skin_front[fl_idx] = False
     grid_only = np.zeros(len(V), bool)
     grid_only[idx.reshape(-1)] = True
     grid_only[list(lower_m.values())] = True

@@ -294,3 +294,35 @@ def test_unknown_shading_is_refused(rig):
     from fapstream.renderers.spline_rig.render import FaceScene
     with pytest.raises(ValueError, match="unknown shading 'gouraud'"):
         FaceScene(rig, size=SIZE, shading="gouraud")
+
+
+def test_open_mouth_shows_cavity_teeth_and_no_background(rig):
+    """The widest-open frame of a Czech sentence, mouth view: between the inner-lip corners and
+    the lips there is no background (the cavity closes the mouth behind the lips), the midline
+    between 2.2 and 2.3 shows dark cavity and bright upper teeth."""
+    from fapstream.artic import ARTIC_PARAMS
+    from fapstream.renderers.spline_rig.render import _BG, FaceScene
+    from fapstream.synth import synthesize
+    anim = synthesize("já jsem hlava", lang="cs")
+    ji, li = ARTIC_PARAMS.index("jaw"), ARTIC_PARAMS.index("lip_open")
+    fr = max(anim.frames, key=lambda f: f.artic[ji] + f.artic[li])
+    fap = fr.fap_values().astype(float) * fr.driven()
+    sc = FaceScene(rig, size=(320, 240), view="mouth")
+    try:
+        img = sc.render(fap).astype(int)
+        p = rig.feature_point_positions(rig.deform(fap))
+        P = sc.project(np.array([p[k] for k in ("2.4", "2.5", "2.2", "2.3")]))
+    finally:
+        sc.close()
+    bg = (np.asarray(_BG[:3]) * 255).round()
+    x0, x1 = int(np.floor(P[1, 0])), int(np.ceil(P[0, 0]))
+    y0, y1 = int(np.floor(P[2, 1])) - 2, int(np.ceil(P[3, 1])) + 2
+    assert x1 - x0 > 60 and y1 - y0 > 12, (x0, x1, y0, y1)    # the mouth is open
+    box = img[y0:y1 + 1, x0:x1 + 1]
+    is_bg = np.abs(box - bg).max(axis=2) < 12
+    assert not is_bg.any(), np.argwhere(is_bg)[:5]
+    xm = int(round(0.5 * (P[2, 0] + P[3, 0])))
+    col = img[int(P[2, 1]):int(P[3, 1]) + 1, xm]
+    lum = col.mean(axis=1)
+    assert (lum < 70).sum() >= 3                               # dark cavity
+    assert (lum > 200).sum() >= 2                              # upper teeth
