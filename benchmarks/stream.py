@@ -142,15 +142,27 @@ def throughput(n: int, repeats: int) -> None:
         p.join()
         return n / dt
 
-    rows = {}
-    for kind in ("raw", "ours-preencoded", "ours-nodecode", "ours"):
-        rows[kind] = med([run(kind) for _ in range(repeats)])
+    # The variants are interleaved (raw, then each of ours, per round) and every ratio is
+    # taken against the raw run of its own round: on a shared machine the load drifts
+    # over a minute, and back-to-back blocks of one variant would measure the drift.
+    kinds = ("raw", "ours-preencoded", "ours-nodecode", "ours")
+    rates = {kind: [] for kind in kinds}
+    ratios = {kind: [] for kind in kinds}
+    for _ in range(repeats):
+        for kind in kinds:
+            rates[kind].append(run(kind))
+        for kind in kinds:
+            ratios[kind].append(rates[kind][-1] / rates["raw"][-1])
+    rows = {kind: med(v) for kind, v in rates.items()}
+    ratio = {kind: med(v) for kind, v in ratios.items()}
     labels = {"raw": "raw pyzmq, pre-encoded bytes, no decode (baseline)",
               "ours-preencoded": "Publisher.send_raw(pre-encoded) -> Subscriber.recv() (decode only)",
               "ours-nodecode": "Publisher.send(frame) (encode) -> Subscriber.recv_raw() (no decode)",
               "ours": "Publisher.send(frame) -> Subscriber.recv() (full encode + decode)"}
-    for kind, rate in rows.items():
-        print(f"  {labels[kind]:<72} {rate / 1e3:8.0f} k msg/s   ratio {rate / rows['raw']:.2f}")
+    for kind in kinds:
+        spread = f"{min(ratios[kind]):.2f}-{max(ratios[kind]):.2f}"
+        print(f"  {labels[kind]:<72} {rows[kind] / 1e3:8.0f} k msg/s   ratio {ratio[kind]:.2f} "
+              f"(rounds {spread})")
 
     # per-stage costs, in one process, median of repeats
     enc = Encoder()
@@ -172,14 +184,37 @@ def throughput(n: int, repeats: int) -> None:
     du_us = per(lambda: untyped.decode(payload))
     decoded = FRAME_DECODER.decode(payload)
     post_us = per(lambda: Frame.__post_init__(decoded))
+    # the subscriber's bookkeeping around the decode (route, seq gap, silence clock), on
+    # frames with increasing seq as on the wire
+    from fapstream.transport import SubscriberCore
+    core = SubscriberCore("default", strict=False, lost_after_ns=10**18, clock=time.monotonic_ns)
+    kb = min(k, 20_000)
+    seq_payloads = [Encoder().encode(msgspec.structs.replace(frame, seq=i)) for i in range(kb)]
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for pl in seq_payloads:
+            core.on_message(TOPIC, pl)
+        ts.append((time.perf_counter() - t0) / kb)
+    om_us = med(ts) * 1e6
+    ts = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        for pl in seq_payloads:
+            FRAME_DECODER.decode(pl)
+        ts.append((time.perf_counter() - t0) / kb)
+    dq_us = med(ts) * 1e6
+    assert core.malformed == 0
     print(f"  per message: encode {e_us:.2f} us; typed decode {d_us:.2f} us = untyped msgpack parse "
-          f"{du_us:.2f} us + typed build/constraints + Frame.__post_init__ checks {post_us:.2f} us")
+          f"{du_us:.2f} us + typed build/constraints + Frame.__post_init__ checks {post_us:.2f} us; "
+          f"subscriber bookkeeping {om_us - dq_us:.2f} us (on_message {om_us:.2f} - decode {dq_us:.2f})")
     raw_us = 1e6 / rows["raw"]
     print(f"  per message on the wire (raw): {raw_us:.2f} us; ours {1e6 / rows['ours']:.2f} us; "
           f"send-side encode adds {1e6 / rows['ours-nodecode'] - raw_us:+.2f} us, "
           f"receive-side decode+bookkeeping adds {1e6 / rows['ours-preencoded'] - raw_us:+.2f} us")
-    verdict = "meets" if rows["ours"] / rows["raw"] >= 0.5 else "MISSES"
-    print(f"  full codec / raw = {rows['ours'] / rows['raw']:.2f} ({verdict} the >= 0.5 target)")
+    verdict = "meets" if ratio["ours"] >= 0.5 else "MISSES"
+    print(f"  full codec / raw = {ratio['ours']:.2f}, median of {repeats} same-round ratios "
+          f"({verdict} the >= 0.5 target)")
 
 
 def _free_port() -> int:

@@ -8,13 +8,17 @@
 Decoding, ``seq`` gap counting (``dropped``), malformed payloads
 (``malformed``; raised only with ``strict=True``) and the lost detection
 (a local ``Lost`` and a neutral frame after 750 ms of silence on ``clock``)
-are the very same code as the sync class (``SubscriberCore``); only the
-waiting differs.
+are the very same code as the sync class (``SubscriberCore``, ``read_message``);
+only the waiting differs. A message already queued is read without awaiting
+(a non-blocking receive on a sync shadow of the socket, which is how pyzmq
+itself serves a ``DONTWAIT`` receive); ``poll`` is awaited only when the queue
+is empty.
 
 Next: ``fapstream.transport`` (the sync classes and the Publisher).
 """
 from __future__ import annotations
 
+import asyncio
 import time
 from typing import Any, AsyncIterator, Callable
 
@@ -22,10 +26,13 @@ import zmq
 import zmq.asyncio
 
 from .errors import TransportError
-from .transport import LOST_AFTER_NS, SubscriberCore, _make_sub
+from .transport import LOST_AFTER_NS, SubscriberCore, _make_sub, read_message
 from .wire import CHANNELS, MAX_DATA_MESSAGE
 
 __all__ = ["Subscriber"]
+
+_NOBLOCK = int(zmq.NOBLOCK)
+_YIELD_EVERY = 64   # messages read without awaiting before the loop gets a turn
 
 
 class Subscriber:
@@ -43,6 +50,8 @@ class Subscriber:
         self._closed = True
         self._sock = _make_sub(context or zmq.asyncio.Context.instance(), zmq.asyncio.Socket,
                                endpoint, stream, channels, curve_server_key, max_msg_size)
+        self._sync = zmq.Socket.shadow(self._sock.underlying)  # same socket, sync calls
+        self._burst = 0
         self._closed = False
 
     stream = property(lambda self: self._core.stream)
@@ -74,16 +83,27 @@ class Subscriber:
         core = self._core
         sock = self._sock
         deadline = None if timeout_ms is None else time.monotonic_ns() + timeout_ms * 1_000_000
-        wait_ms = 0
+        sync = self._sync
+        pending = core._pending
+        wait_ms = 0  # look at what is queued before judging silence: a backlog is not silence
         while True:
-            local = core.pop_pending()
-            if local is not None:
-                return local
-            if await sock.poll(wait_ms, zmq.POLLIN):
-                msg = core.on_raw(await sock.recv_multipart())
+            if pending:
+                return pending.pop(0)
+            try:  # fast path: a message is waiting, no future is built
+                first = sync.recv(_NOBLOCK, copy=False)
+            except zmq.Again:
+                first = None
+            if first is not None:
+                self._burst += 1
+                if self._burst >= _YIELD_EVERY:  # a flood (replay at max speed) must not
+                    self._burst = 0              # starve the other tasks of the loop
+                    await asyncio.sleep(0)
+                msg = read_message(sync, core, first)
                 if msg is not None:
                     return msg
-                wait_ms = 0
+                continue
+            self._burst = 0
+            if wait_ms and await sock.poll(wait_ms, zmq.POLLIN):
                 continue
             local = core.check_lost()
             if local is not None:

@@ -40,7 +40,7 @@ from .wire import (CHANNELS, FAP_BYTES, MASK_BYTES, MAX_DATA_MESSAGE, STREAM_RE,
                    Hello, channel_of, decoder_for_topic, split_topic, topic)
 
 __all__ = ["Publisher", "Subscriber", "SubscriberCore", "load_key", "DEFAULT_HWM",
-           "LOST_AFTER_NS", "neutral_frame"]
+           "LOST_AFTER_NS", "neutral_frame", "read_message"]
 
 DEFAULT_HWM = 1000             # messages per subscriber pipe (~16 s at 60 fps): finite, never blocks
 LOST_AFTER_NS = 750_000_000    # DESIGN §6: 3 missed heartbeats (every 250 ms) = producer lost
@@ -418,24 +418,7 @@ class Subscriber:
                 wait_ms = min(wait_ms, -(-left_ns // 1_000_000))
 
     def _finish(self, first: zmq.Frame) -> Any | None:
-        # Frames without a copy: a zmq.Frame says `more` itself (no getsockopt
-        # round trip) and the payload is decoded straight from its buffer
-        # (msgspec copies what it keeps). Measured on tcp loopback, 586-byte
-        # frames: 1.6 us per [topic, payload] against 2.1 us for two copying
-        # recv() calls with getsockopt(RCVMORE) after each.
-        raw_topic = first.bytes
-        if not first.more:
-            return self._core.on_raw([raw_topic])
-        recv = self._sock.recv
-        second = recv(copy=False)
-        if second.more:  # more than two frames: read them all, count one malformed message
-            parts = [raw_topic, second.bytes]
-            part = second
-            while part.more:
-                part = recv(copy=False)
-                parts.append(part.bytes)
-            return self._core.on_raw(parts)
-        return self._core.on_message(raw_topic, second.buffer)
+        return read_message(self._sock, self._core, first)
 
     def __iter__(self) -> Iterator[Any]:
         while not self._closed:
@@ -465,6 +448,31 @@ class Subscriber:
         state = "closed" if self._closed else "open"
         return (f"<Subscriber {self.endpoint} stream={c.stream!r} {state} received={c.received} "
                 f"dropped={c.dropped} malformed={c.malformed}>")
+
+
+def read_message(sock: zmq.Socket, core: SubscriberCore, first: zmq.Frame) -> Any | None:
+    """The rest of a message whose first frame *first* was received with ``copy=False``.
+
+    Frames are not copied: a ``zmq.Frame`` says ``more`` itself (no getsockopt
+    round trip) and the payload is decoded straight from its buffer (msgspec
+    copies what it keeps). Measured on tcp loopback, 586-byte frames: 1.6 us
+    per [topic, payload] against 2.1 us for two copying ``recv()`` calls with
+    ``getsockopt(RCVMORE)`` after each. The parts of a message arrive together,
+    so the blocking ``recv`` of a further part never waits.
+    """
+    raw_topic = first.bytes
+    if not first.more:
+        return core.on_raw([raw_topic])
+    recv = sock.recv
+    second = recv(copy=False)
+    if second.more:  # more than two frames: read them all, count one malformed message
+        parts = [raw_topic, second.bytes]
+        part = second
+        while part.more:
+            part = recv(copy=False)
+            parts.append(part.bytes)
+        return core.on_raw(parts)
+    return core.on_message(raw_topic, second.buffer)
 
 
 def _make_sub(ctx: Any, socket_class: type, endpoint: str, stream: str, channels: tuple[str, ...],

@@ -255,6 +255,40 @@ def test_asyncio_subscriber_same_behaviour(port):
     asyncio.run(main())
 
 
+def test_asyncio_subscriber_reads_a_backlog_and_lets_the_loop_run(port):
+    # queued messages are read without awaiting, but every _YIELD_EVERY of them the
+    # loop gets a turn; a 3-frame message is one malformed message, as in the sync class
+    import time
+
+    async def main():
+        pub = Publisher(f"tcp://127.0.0.1:{port}")
+        async with aio.Subscriber(pub.endpoint, stream="s", timeout_ms=2000) as sub:
+            assert pub.wait_for_subscriber(5000)
+            n = 4 * aio._YIELD_EVERY
+            for s in range(n):
+                pub.send(frame(s))
+                if s == 10:
+                    pub._sock.send_multipart([b"s/frame", b"x", b"y"])
+            time.sleep(0.3)               # let the backlog arrive (blocking: nothing reads)
+            ticks = 0
+
+            async def ticker():
+                nonlocal ticks
+                while True:
+                    ticks += 1
+                    await asyncio.sleep(0)
+
+            task = asyncio.create_task(ticker())
+            got = [await sub.recv() for _ in range(n)]
+            task.cancel()
+            assert [g.seq for g in got] == list(range(n))
+            assert (sub.malformed, sub.dropped, sub.received) == (1, 0, n + 1)
+            assert ticks >= 2             # the other task ran while the backlog was read
+        pub.close()
+
+    asyncio.run(main())
+
+
 def test_a_payload_over_64k_never_reaches_a_data_subscriber(pair):
     pub, sub, _ = pair
     pub.send(frame(0))
