@@ -21,8 +21,10 @@ The source is exactly one of TEXT, --from FILE (.faplog or MPEG-4 .fap) or
 or after --duration seconds).
 
 Rendering is software OpenGL (EGL, llvmpipe) unless a GPU is present; lit
-640x480 runs at roughly 30-60 fps here. --msaa 4 smooths edges at about half
-the speed. The rig binding is cached in $XDG_CACHE_HOME/fapstream.
+640x480 runs at roughly 50-90 fps here with the default --shading vertex
+(pyrender's lighting evaluated per vertex); --shading pixel uses pyrender's
+per-pixel shader (3-4x slower on the CPU), --msaa 4 smooths edges at about
+half the speed. The rig binding is cached in $XDG_CACHE_HOME/fapstream.
 
 examples:
   fapstream render "Dobrý den" -o out/hello.mp4
@@ -50,6 +52,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                      help="multisample antialiasing (default 0 = off, fastest)")
     out.add_argument("--scheme", default="extended", choices=("extended", "basic"),
                      help="deformation scheme: extended (default, no jump at zone edges) or the seed's basic")
+    out.add_argument("--shading", default="vertex", choices=("vertex", "pixel"),
+                     help="lighting per vertex (default, fast) or per pixel (pyrender's shader, slower)")
     out.add_argument("--flat", action="store_true", help="unlit flat shading (faster)")
     out.add_argument("--no-cache", action="store_true", help="do not read or write the rig binding cache")
 
@@ -84,7 +88,8 @@ def run(args: argparse.Namespace) -> int:
     face = load_any_face(args.face)
     rig = Rig(face, scheme=args.scheme, cache_dir=None if args.no_cache else cache_dir())
     out = Path(args.output)
-    renderer = RigRenderer(out, rig=rig, size=size, view=args.view, msaa=args.msaa, lit=not args.flat)
+    renderer = RigRenderer(out, rig=rig, size=size, view=args.view, msaa=args.msaa, lit=not args.flat,
+                           shading=args.shading)
     bar = None
     try:
         from tqdm import tqdm
