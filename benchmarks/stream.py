@@ -164,47 +164,53 @@ def throughput(n: int, repeats: int) -> None:
         print(f"  {labels[kind]:<72} {rows[kind] / 1e3:8.0f} k msg/s   ratio {ratio[kind]:.2f} "
               f"(rounds {spread})")
 
-    # per-stage costs, in one process, median of repeats
-    enc = Encoder()
-    k = min(n, 100_000)
-
-    def per(fn) -> float:
-        ts = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            for _ in range(k):
-                fn()
-            ts.append((time.perf_counter() - t0) / k)
-        return med(ts) * 1e6
-
-    e_us = per(lambda: enc.encode(frame))
-    d_us = per(lambda: FRAME_DECODER.decode(payload))
+    # per-stage costs, in one process: every stage is timed once per round, the stages
+    # interleaved, 20 rounds of 10 000 calls; the median per stage (load drifts, so a
+    # stage timed in one block would carry the drift into the differences below)
     import msgspec
-    untyped = msgspec.msgpack.Decoder()
-    du_us = per(lambda: untyped.decode(payload))
-    decoded = FRAME_DECODER.decode(payload)
-    post_us = per(lambda: Frame.__post_init__(decoded))
-    # the subscriber's bookkeeping around the decode (route, seq gap, silence clock), on
-    # frames with increasing seq as on the wire
     from fapstream.transport import SubscriberCore
+
+    enc = Encoder()
+    untyped = msgspec.msgpack.Decoder()
+    decoded = FRAME_DECODER.decode(payload)
+    k = 10_000
+    # the subscriber's bookkeeping around the decode (route, seq gap, silence clock), on
+    # frames with increasing seq as on the wire, against decoding the same payloads
     core = SubscriberCore("default", strict=False, lost_after_ns=10**18, clock=time.monotonic_ns)
-    kb = min(k, 20_000)
-    seq_payloads = [Encoder().encode(msgspec.structs.replace(frame, seq=i)) for i in range(kb)]
-    ts = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for pl in seq_payloads:
-            core.on_message(TOPIC, pl)
-        ts.append((time.perf_counter() - t0) / kb)
-    om_us = med(ts) * 1e6
-    ts = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        for pl in seq_payloads:
-            FRAME_DECODER.decode(pl)
-        ts.append((time.perf_counter() - t0) / kb)
-    dq_us = med(ts) * 1e6
+    seq_payloads = [enc.encode(msgspec.structs.replace(frame, seq=i)) for i in range(k)]
+    on_message = core.on_message
+    decode = FRAME_DECODER.decode
+    post_init = Frame.__post_init__
+    def loop(fn, arg):
+        def run() -> None:
+            for _ in range(k):
+                fn(arg)
+        return run
+
+    def over_payloads(fn):
+        def run() -> None:
+            for pl in seq_payloads:
+                fn(pl)
+        return run
+
+    stages = {
+        "encode": loop(enc.encode, frame),
+        "decode": loop(decode, payload),
+        "untyped": loop(untyped.decode, payload),
+        "post_init": loop(post_init, decoded),
+        "on_message": over_payloads(lambda pl: on_message(TOPIC, pl)),
+        "decode_seq": over_payloads(lambda pl: decode(pl)),
+    }
+    times = {name: [] for name in stages}
+    for _ in range(20):
+        for name, fn in stages.items():
+            t0 = time.perf_counter()
+            fn()
+            times[name].append((time.perf_counter() - t0) / k * 1e6)
+    us = {name: med(v) for name, v in times.items()}
     assert core.malformed == 0
+    e_us, d_us, du_us, post_us = us["encode"], us["decode"], us["untyped"], us["post_init"]
+    om_us, dq_us = us["on_message"], us["decode_seq"]
     print(f"  per message: encode {e_us:.2f} us; typed decode {d_us:.2f} us = untyped msgpack parse "
           f"{du_us:.2f} us + typed build/constraints + Frame.__post_init__ checks {post_us:.2f} us; "
           f"subscriber bookkeeping {om_us - dq_us:.2f} us (on_message {om_us:.2f} - decode {dq_us:.2f})")
