@@ -140,7 +140,11 @@ class Publisher:
         return self.send_raw(t, payload)
 
     def send_raw(self, topic_bytes: bytes, payload: bytes) -> bool:
-        """Send pre-encoded bytes unchanged (replay); False (and counted) when dropped."""
+        """Send pre-encoded bytes unchanged (replay); False (and counted) when dropped.
+
+        With ``XPUB_NODROP`` libzmq refuses the message when *any* subscriber's pipe
+        is full, so a dropped message reaches no subscriber (see ``docs/protocol.md`` §1).
+        """
         if self._closed:
             raise TransportError("publisher is closed")
         sock = self._sock

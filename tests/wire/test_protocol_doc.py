@@ -125,6 +125,56 @@ def test_sockets_section_says_what_the_publisher_is(port):
             sub.close(0)
 
 
+def test_xpub_nodrop_overflow_is_as_documented():
+    """§1: with XPUB_NODROP a message is refused (counted) when any subscriber's pipe is
+    full, so it reaches no subscriber; once that subscriber reads, all receive again."""
+    import zmq
+
+    from fapstream.transport import Publisher, Subscriber
+
+    assert "is full, so such a message reaches no subscriber" in DOC
+    ctx = zmq.Context()
+    pub = Publisher("inproc://nodrop-doc", hwm=20, context=ctx)
+    stalled = ctx.socket(zmq.SUB)
+    stalled.rcvhwm = 20
+    stalled.setsockopt(zmq.SUBSCRIBE, b"s/")
+    stalled.connect("inproc://nodrop-doc")
+    reader = Subscriber("inproc://nodrop-doc", stream="s", context=ctx)
+    try:
+        assert pub.wait_for_subscriber(5000)
+        for _ in range(500):                         # until both subscriptions are registered
+            pub.send(wire.Heartbeat(v=1, stream="s", pts_ns=0, wall_ns=0))
+            if stalled.poll(10) and reader.recv(timeout_ms=1000) is not None:
+                break
+        while stalled.poll(0):
+            stalled.recv_multipart()
+        while reader.recv(timeout_ms=0) is not None:
+            pass
+        pub.sent = pub.dropped = 0
+
+        def send_and_read(seqs, both=False):
+            got = []
+            for s in seqs:
+                pub.send(wire.Heartbeat(v=1, stream="s", pts_ns=s, wall_ns=0))
+                while (m := reader.recv(timeout_ms=0)) is not None:
+                    got.append(m.pts_ns)
+                while both and stalled.poll(0):
+                    stalled.recv_multipart()
+            return got
+
+        got = send_and_read(range(200))              # the reader keeps up, `stalled` reads nothing
+        assert 0 < pub.dropped and pub.sent + pub.dropped == 200
+        assert got == list(range(pub.sent))          # the reader lost every refused message too
+        sent_before = pub.sent                       # `stalled` reads again: all receive again
+        got = send_and_read(range(200, 400), both=True)
+        assert len(got) == pub.sent - sent_before > 0 and got == sorted(got)
+    finally:
+        reader.close()
+        stalled.close(0)
+        pub.close(0)
+        ctx.term()
+
+
 def test_cancel_and_shutdown_are_as_documented(port):
     """§8/§9: cancel replies, queued cancel (no utterance event), ramp without phone,
     a second cancel keeps the 150 ms bound, shutdown: end without a ramp, queue dropped."""
