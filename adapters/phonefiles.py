@@ -199,14 +199,17 @@ def _lines(path: str | Path) -> list[str]:
         data = Path(path).read_bytes()
     except OSError as e:
         raise FileFormatError(f"cannot read: {e.strerror}", path=str(path)) from e
-    for enc in ("utf-8-sig", "utf-16"):
+    # UTF-16 only with its byte-order mark (as Praat writes it): without one, any
+    # even-length binary file would "decode" as UTF-16 and give a confusing error
+    encodings = ("utf-16",) if data[:2] in (b"\xff\xfe", b"\xfe\xff") else ("utf-8-sig",)
+    for enc in encodings:
         try:
             text = data.decode(enc)
             break
         except UnicodeDecodeError:
             continue
     else:
-        raise FileFormatError("not UTF-8 or UTF-16 text", path=str(path))
+        raise FileFormatError("not UTF-8 text (nor UTF-16 with a byte-order mark)", path=str(path))
     return text.splitlines()
 
 
@@ -377,7 +380,7 @@ def _lab_rows(path: str | Path) -> list[tuple[str, str, str, int]]:
             continue
         parts = s.split()
         if len(parts) < 3:
-            raise FileFormatError(f"expected 'start end label', got {s!r}", path=str(path), line=n)
+            raise FileFormatError(f"expected 'start end label', got {s[:80]!r}", path=str(path), line=n)
         rows.append((parts[0], parts[1], parts[2], n))
     if not rows:
         raise FileFormatError("no label lines", path=str(path))
@@ -424,17 +427,17 @@ def read_pho(path: str | Path, lang: str | None = None) -> Utterance:
             continue
         parts = s.split()
         if len(parts) < 2:
-            raise FileFormatError(f"expected 'phone duration_ms [pos pitch]...', got {s!r}",
+            raise FileFormatError(f"expected 'phone duration_ms [pos pitch]...', got {s[:80]!r}",
                                   path=p, line=n)
         try:
             dur_ms = float(parts[1])
             pairs = [float(x) for x in parts[2:]]
         except ValueError:
-            raise FileFormatError(f"duration and pitch points must be numbers: {s!r}",
+            raise FileFormatError(f"duration and pitch points must be numbers: {s[:80]!r}",
                                   path=p, line=n) from None
         if not 0 <= dur_ms < 1e12 or len(pairs) % 2:
             raise FileFormatError(f"negative, non-finite or huge duration (0 .. 1e12 ms) or odd "
-                                  f"pitch list: {s!r}", path=p, line=n)
+                                  f"pitch list: {s[:80]!r}", path=p, line=n)
         rows.append((parts[0], round(dur_ms * 1_000_000), n))
     if not rows:
         raise FileFormatError("no phone lines", path=p)

@@ -130,7 +130,11 @@ def read_log(path: str | Path) -> tuple[LogHeader, Iterator[Record]]:
     except (ValueError, msgpack.UnpackException) as e:
         fh.close()
         raise FileFormatError(f"not a fapstream log: {e}", path=str(path)) from e
-    if not isinstance(header, dict) or header.get("format") != FORMAT:
+    if not isinstance(header, dict):
+        fh.close()
+        raise FileFormatError(f"the header is a msgpack {type(header).__name__}, not a map: not a "
+                              "fapstream log", path=str(path))
+    if header.get("format") != FORMAT:
         fh.close()
         raise FileFormatError(f"header format is {_get(header, 'format')!r}, expected {FORMAT!r}",
                               path=str(path))
