@@ -94,11 +94,11 @@ class Subscriber:
             except zmq.Again:
                 first = None
             if first is not None:
+                msg = read_message(sync, core, first)   # the whole message, then maybe yield
                 self._burst += 1
                 if self._burst >= _YIELD_EVERY:  # a flood (replay at max speed) must not
                     self._burst = 0              # starve the other tasks of the loop
                     await asyncio.sleep(0)
-                msg = read_message(sync, core, first)
                 if msg is not None:
                     return msg
                 continue
