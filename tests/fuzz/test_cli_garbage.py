@@ -16,6 +16,7 @@ GARBAGE = {
     "deep-json": deep_json(50_000),
     "json": b'{"format": 5, "version": [1], "meshes": 3}',
     "msgpack": b"\x85\xa6format\xadfapstream-log\xa7version\x01",
+    "toml": b'format = "fapstream-mapping"\nname = "usd-face"\nversion = 1\nblendshapes = 3\n',
 }
 
 # (command line with {f} for the garbage file and {o} for an output path, the file's name)
@@ -38,7 +39,7 @@ COMMANDS = [
     ("cartoon --from {f} -o {o}.mp4", "x.fap"),
     ("synth ahoj --model {f}", "model.json"),
     ("render ahoj --model {f} -o {o}/", "model.json"),
-    ("usd ahoj --mapping {f} -o {o}.usda", "map.toml"),
+    ("usd ahoj --face {face} --mapping {f} -o {o}.usda", "map.toml"),  # mapping read first
     ("cartoon ahoj --annotation {f} -o {o}.mp4", "face.json"),
 ]
 DATA_COMMANDS = ["evaluate --data {d}", "train --model cm --data {d} -o {o}.json",
@@ -63,7 +64,9 @@ def assert_one_line_error(rc: int, err: str, argv: str) -> None:
 def test_garbage_file(tmp_path, capsys, template, name, kind):
     f = tmp_path / name
     f.write_bytes(GARBAGE[kind])
-    argv = template.format(f=f, o=tmp_path / "out")
+    face = tmp_path / "face.usda"
+    face.write_bytes(b"#usda 1.0\n")
+    argv = template.format(f=f, o=tmp_path / "out", face=face)
     rc, err = run(tmp_path, capsys, argv)
     assert_one_line_error(rc, err, argv)
 
