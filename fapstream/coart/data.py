@@ -218,6 +218,10 @@ def read_mocha(ema_path, lab_path=None, *, rate_hz: float = 100.0) -> Recording:
     if data.shape[0] < 2:
         raise FileFormatError("fewer than 2 EMA frames", path=str(ema_path))
     t = data[:, 0]
+    if not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        bad = int(np.argmax(~np.isfinite(t) | np.r_[False, np.diff(t) <= 0]))
+        raise FileFormatError(f"column 1 (time): {float(t[bad])!r} is not finite or not after the previous "
+                              "frame's time", path=str(ema_path), line=bad + 1)
     ch = {name: data[:, 2 + i] * _MOCHA_UNIT_MM for i, name in enumerate(MOCHA_CHANNELS) if name}
     ch = {k: np.where(data[:, 1] > 0, v, np.nan) for k, v in ch.items()}
     ref_y, ref_x = ch["ui_y"], ch["ui_x"]
@@ -231,7 +235,7 @@ def read_mocha(ema_path, lab_path=None, *, rate_hz: float = 100.0) -> Recording:
         "tongue_body_advance": -(ch["td_x"] - ref_x),
     }
     step = float(np.median(np.diff(t)))
-    k = max(1, int(round(1.0 / (rate_hz * step))))
+    k = max(1, int(round(min(len(t), 1.0 / (rate_hz * step)))))  # frames per output sample
     m = (len(t) // k) * k
     t_out = t[:m].reshape(-1, k).mean(axis=1)
     tracks = {p: np.nanmean(v[:m].reshape(-1, k), axis=1) if k > 1 else v[:m] for p, v in raw.items()}
