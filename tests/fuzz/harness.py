@@ -9,9 +9,13 @@ Warnings are allowed. Anything else (``TypeError``, ``KeyError``,
 Inputs: arbitrary bytes, and mutations of a real sample file. Mutations work
 on bytes (flip, insert, delete, truncate, duplicate a slice), on words (a
 whitespace-separated token replaced by a hostile one: numbers out of range,
-NaN, quotes, brackets, other-language labels), on lines, and for JSON on the
-parsed tree (a value anywhere replaced by a hostile one), so most mutants
-still get past the parser into the field checks.
+NaN, quotes, brackets, other-language labels), on lines, and for JSON and
+TOML on the parsed tree (a value anywhere replaced by a hostile one, a key
+dropped or added; TOML written back with inline tables), so most mutants still
+get past the parser into the field checks.
+
+``FAPSTREAM_FUZZ_EXAMPLES=N`` runs every fuzz test with N examples (the suite
+sizes keep tests/fuzz under 40 s).
 """
 from __future__ import annotations
 
@@ -26,6 +30,7 @@ from typing import Any, Callable
 from hypothesis import strategies as st
 
 from fapstream.errors import FileFormatError
+
 
 def examples(n: int) -> int:
     """*n* in the suite; ``FAPSTREAM_FUZZ_EXAMPLES=20000`` for a long run outside it."""
