@@ -1,11 +1,11 @@
 """Drive a consumer from a live stream with fapstream.Subscriber (relaxes the face when lost).
 
-Run `fapstream serve` and `fapstream say "Dobrý den"`, then: python examples/live_subscriber.py
-Stop with Ctrl-C.
+Run `fapstream serve`, then this (python examples/live_subscriber.py), then in another
+terminal `fapstream say "Dobrý den"`: one bar per frame shows the jaw. It runs until Ctrl-C.
 """
 from fapstream import Subscriber
 from fapstream.consumer import Lost
-from fapstream.wire import Frame, Hello
+from fapstream.wire import Frame, Heartbeat, Hello
 
 
 class PrintJaw:
@@ -21,6 +21,8 @@ class PrintJaw:
     def on_event(self, event) -> None:
         if isinstance(event, Lost):
             print(f"producer lost after {event.silence_ns / 1e6:.0f} ms: relaxing")
+        elif isinstance(event, (Heartbeat, Hello)):
+            pass                              # 4 heartbeats and 1 hello a second: keep the screen quiet
         else:
             print(type(event).__name__)
 

@@ -3,7 +3,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
+import threading
 import time
 
 NAME = "listen"
@@ -29,7 +31,7 @@ examples:
   fapstream listen --json --count 100 > first100.jsonl
   fapstream listen --duration 10 --quiet             just the stats
 
-exit codes: 0 ok (also Ctrl-C), 1 cannot connect, 2 usage."""
+exit codes: 0 ok (also Ctrl-C or SIGTERM, after the stats line), 1 cannot connect, 2 usage."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -61,6 +63,19 @@ def _describe(msg) -> str | None:
 
 
 def run(args: argparse.Namespace) -> int:
+    def _term(signum, frame):  # noqa: ARG001 - SIGTERM (kill, timeout(1)) ends like Ctrl-C
+        raise KeyboardInterrupt
+
+    if threading.current_thread() is not threading.main_thread():
+        return _listen(args)                  # signal handlers are the main thread's only
+    previous = signal.signal(signal.SIGTERM, _term)
+    try:
+        return _listen(args)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _listen(args: argparse.Namespace) -> int:
     from .. import jsonl
     from ..consumer import Lost
     from ..transport import Subscriber, load_key

@@ -30,7 +30,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("text", nargs="?", metavar="TEXT", help="what to say")
     parser.add_argument("--ctl", default=DEFAULT_CTL, metavar="ENDPOINT",
                         help=f"the service's control socket (default {DEFAULT_CTL})")
-    parser.add_argument("--lang", default="cs", help="language of TEXT: cs or en (default cs)")
+    parser.add_argument("--lang", default="cs", choices=("cs", "en"),
+                        help="language of TEXT: cs or en (default cs)")
     parser.add_argument("--rate", type=float, help="speaking rate 0.5..2.0")
     parser.add_argument("--interrupt", action="store_true", help="cancel the current utterance first")
     what = parser.add_mutually_exclusive_group()
@@ -53,6 +54,9 @@ def run(args: argparse.Namespace) -> int:
     if actions != 1:
         print("fapstream say: give TEXT, --cancel, --status or --ping (exactly one)", file=sys.stderr)
         return 2
+    if args.text is not None and not args.text.strip():
+        from . import fail
+        return fail(f"no words in {args.text!r}")   # as 'synth' says; not worth a round trip
     key = load_key(args.curve_public) if args.curve_public else None
     with Client(args.ctl, timeout_ms=int(args.timeout * 1000), curve_server_key=key) as client:
         if args.text is not None:

@@ -1,0 +1,50 @@
+"""Newcomer QA of the streaming commands: the mistakes a first user makes get one line and the
+right exit code, and `listen` stopped by SIGTERM (kill, timeout(1)) still prints its stats line."""
+from __future__ import annotations
+
+import signal
+import subprocess
+
+import pytest
+
+from .test_service import PY, REPO, Server, cli
+
+
+@pytest.fixture(scope="module")
+def server():
+    s = Server()
+    yield s
+    s.stop()
+
+
+@pytest.mark.parametrize("text", ["", "   "])
+def test_say_empty_text_is_one_line_before_any_request(server, text):
+    r = cli("say", "--ctl", server.ctl, text)
+    assert r.returncode == 1
+    assert r.stderr == f"fapstream: error: no words in {text!r}\n"
+    status = cli("say", "--ctl", server.ctl, "--status", "--json")
+    assert '"state": "idle"' in status.stdout and '"queue": []' in status.stdout  # nothing was sent
+
+
+def test_say_unknown_language_is_a_usage_error():
+    r = cli("say", "--lang", "de", "Hallo")             # refused before connecting: no server needed
+    assert r.returncode == 2
+    assert "argument --lang: invalid choice: 'de'" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_listen_sigterm_prints_the_stats_line_and_exits_0(server):
+    proc = subprocess.Popen([PY, "-m", "fapstream", "listen", server.pub], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=REPO)
+    try:
+        first = proc.stdout.readline()                  # the first hello: it is subscribed and looping
+        assert first.startswith("hello session"), first
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, err
+    assert "Traceback" not in err
+    (line,) = err.splitlines()
+    assert line.startswith(tuple("0123456789")) and "messages" in line and "dropped 0, malformed 0" in line
