@@ -13,6 +13,7 @@ binding checks ...) from Python::
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -42,6 +43,17 @@ class Issue:
         return f"{self.severity}: {self.name} at {where}: {self.message} [{self.validator}]"
 
 
+def _tf_reason(error: Exception) -> str:
+    """The quoted reasons of a Tf.ErrorException, without pxr's C++ function and source file.
+
+    "Error in 'pxrInternal_...::UsdStage::Open' at line 1287 in file .../stage.cpp : 'Failed to
+    open layer @x@'" -> "Failed to open layer @x@" (the parser's own reason first when it gave one).
+    """
+    reasons = re.findall(r" : '(.*)'\s*$", str(error), flags=re.MULTILINE)
+    specific = [r for r in reasons if not r.startswith("Failed to open layer")]
+    return "; ".join(specific or reasons) or (str(error).strip().splitlines() or [type(error).__name__])[-1]
+
+
 def validate(target: Any) -> list[Issue]:
     """Run every registered ``UsdValidation`` validator on a stage or a file path.
 
@@ -56,8 +68,7 @@ def validate(target: Any) -> list[Issue]:
         try:
             stage = p.Usd.Stage.Open(path)
         except Exception as e:  # pxr raises Tf.ErrorException
-            raise FileFormatError(f"not a readable USD layer: {str(e).strip().splitlines()[-1]}",
-                                  path=path) from e
+            raise FileFormatError(f"not a readable USD layer: {_tf_reason(e)}", path=path) from e
         if stage is None:
             raise FileFormatError("not a readable USD layer", path=path)
     validators = p.UsdValidation.ValidationRegistry().GetOrLoadAllValidators()
