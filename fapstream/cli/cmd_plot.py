@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 
 NAME = "plot"
 HELP = "plot dominance functions and the trajectory of a text (PNG; --compare both models)"
@@ -43,8 +44,16 @@ def run(args: argparse.Namespace) -> int:
     if args.param not in ARTIC_PARAMS:
         raise ValueError(f"--param: unknown parameter {args.param!r} (known: {', '.join(ARTIC_PARAMS)})")
     utt = text_to_utterance(args.text, lang=args.lang, engine=args.engine)
-    if args.compare:
-        plot.compare_figure(utt, args.output)
-    else:
-        plot.dominance_figure(utt, args.output, model=args.model, param=args.param)
+    try:
+        if args.compare:
+            plot.compare_figure(utt, args.output)
+            what = "targets and cm trajectories"
+        else:
+            plot.dominance_figure(utt, args.output, model=args.model, param=args.param)
+            what = f"{args.model} {args.param}"
+    except ValueError as e:  # matplotlib's "Format 'txt' is not supported ...": name the file
+        if "not supported" not in str(e):
+            raise
+        raise ValueError(f"{args.output}: {e}") from None
+    print(f"fapstream plot: {what} of {args.text!r} -> {args.output}", file=sys.stderr)
     return 0
