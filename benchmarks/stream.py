@@ -12,8 +12,11 @@ Prints, in one run on loopback (publisher and subscribers in separate processes)
 3. with ``--minutes N``: a soak at 60 fps x 10 subscribers reporting sequence
    gaps (target 0) and memory growth (target flat).
 
-Every number is the median of ``--repeats`` runs. CLOCK_MONOTONIC is shared by
-processes on one host, so one-way latency is measured directly.
+Every number is the median of ``--repeats`` runs. The throughput variants are
+interleaved per round and each ratio is taken against the raw run of the same
+round (the load of a shared machine drifts); the per-stage costs are timed
+interleaved too. CLOCK_MONOTONIC is shared by processes on one host, so one-way
+latency is measured directly.
 
     python benchmarks/stream.py                 # throughput + latency (~1 min on 2 cores)
     python benchmarks/stream.py --quick         # fewer messages, shorter latency runs
