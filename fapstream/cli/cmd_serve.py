@@ -73,6 +73,10 @@ def run(args: argparse.Namespace) -> int:
             if zmq.curve_public(secret) != load_key(args.curve_public):
                 raise ConfigError(f"--curve-public {args.curve_public} does not belong to "
                                   f"--curve-secret {args.curve_secret}")
+    from ..coart.model import KINDS, load_model
+
+    if args.model not in KINDS:
+        load_model(args.model)  # a bad --model fails here, once, not on every 'say' of a running service
     producer = Producer(args.pub, args.ctl, stream=args.stream, fps=args.fps, model=args.model,
                         engine=args.engine, lead_ns=int(args.lead_ms * 1e6), hwm=args.hwm,
                         curve_secret_key=secret)

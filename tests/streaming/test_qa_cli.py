@@ -48,3 +48,18 @@ def test_listen_sigterm_prints_the_stats_line_and_exits_0(server):
     assert "Traceback" not in err
     (line,) = err.splitlines()
     assert line.startswith(tuple("0123456789")) and "messages" in line and "dropped 0, malformed 0" in line
+
+
+@pytest.mark.parametrize("model,message", [
+    ("nope", "'nope' is neither"),
+    ("README.md", "README.md:1: not JSON"),             # a real file that is not a model
+])
+def test_serve_refuses_a_bad_model_at_start(model, message):
+    from .test_service import free_port
+
+    r = subprocess.run([PY, "-m", "fapstream", "serve", "--model", model,
+                        "--pub", f"tcp://127.0.0.1:{free_port()}", "--ctl", f"tcp://127.0.0.1:{free_port()}"],
+                       capture_output=True, text=True, timeout=60, cwd=REPO)  # before: served, every say failed
+    assert r.returncode == 1
+    (line,) = r.stderr.splitlines()
+    assert line.startswith("fapstream: error: ") and message in line, line
