@@ -100,6 +100,11 @@ def run(args: argparse.Namespace) -> int:
     summary = {"file": args.output, "kind": renderer.kind, "frames": renderer.frames_written,
                "received": n, "late": renderer.late, "fps": renderer.fps,
                "audio_s": None if track is None else round(len(track[0]) / track[1], 3)}
+    if not renderer.frames_written:  # it used to claim "0 frames -> OUT" and write no OUT at all
+        from . import fail
+
+        return fail(f"{args.output}: nothing written: the source sent no frames"
+                    + (" before Ctrl-C" if interrupted else ""))
     if args.json:
         print(json.dumps(summary))
     else:
