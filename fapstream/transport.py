@@ -2,9 +2,12 @@
 
 A ``Publisher`` binds (loopback by default) and sends two-frame messages
 ``[b"<stream>/<channel>", msgpack payload]``. It never blocks on a slow
-subscriber: the send high-water mark is finite and a message that does not fit
-is dropped and counted in ``Publisher.dropped`` (an XPUB socket with
-``ZMQ_XPUB_NODROP`` so libzmq reports the drop instead of hiding it).
+subscriber: the send high-water mark is finite, and a subscriber whose pipe is
+full misses the message (it sees the seq gap) while every other subscriber still
+gets it. The publisher is an XPUB socket with ``ZMQ_XPUB_NODROP``, so libzmq
+reports such an overflow instead of hiding it; it is counted in
+``Publisher.dropped`` and the message is re-sent with NODROP off for that one
+send, which skips only the full pipes (one slow subscriber never starves the rest).
 
 A ``Subscriber`` connects, subscribes to ``"<stream>/"`` and is an iterator of
 typed messages (``Frame``, ``Hello``, ``UtteranceMsg``, ``End``, ``Heartbeat``,
@@ -81,8 +84,9 @@ class Publisher:
     Parameters
     ----------
     endpoint : where to bind (default ``tcp://127.0.0.1:5570``, loopback).
-    hwm : send high-water mark in messages per subscriber; beyond it messages
-        are dropped and counted, never queued without bound.
+    hwm : send high-water mark in messages per subscriber; beyond it that
+        subscriber misses messages (counted here and as its seq gaps), never
+        queued without bound, never delaying the other subscribers.
     curve_secret_key : this server's CurveZMQ secret key (z85 bytes) to require encryption.
     context : a ``zmq.Context`` to share (default: the process-wide instance).
     """
@@ -128,7 +132,7 @@ class Publisher:
         return t
 
     def send(self, msg: Any) -> bool:
-        """Encode and send one wire message; False (and ``dropped`` += 1) if the HWM was full.
+        """Encode and send one wire message; False (and ``dropped`` += 1) if a subscriber missed it.
 
         The encoder refuses a message over the 64 KiB data limit (``ValueError``).
         """
@@ -140,26 +144,36 @@ class Publisher:
         return self.send_raw(t, payload)
 
     def send_raw(self, topic_bytes: bytes, payload: bytes) -> bool:
-        """Send pre-encoded bytes unchanged (replay); False (and counted) when dropped.
+        """Send pre-encoded bytes unchanged (replay); False when some subscriber missed it.
 
-        With ``XPUB_NODROP`` libzmq refuses the message when *any* subscriber's pipe
-        is full, so a dropped message reaches no subscriber (see ``docs/protocol.md`` §1).
+        ``XPUB_NODROP`` makes libzmq refuse the message when *any* subscriber's pipe
+        is full. That refusal is counted in ``dropped`` and the message is sent again
+        with NODROP off for this one send, so libzmq skips just the full pipes: the
+        stalled subscriber misses it (and counts the seq gap), the others do not
+        (see ``docs/protocol.md`` §1). ``dropped`` thus counts messages that at least
+        one subscriber missed.
         """
         if self._closed:
             raise TransportError("publisher is closed")
         sock = self._sock
+        complete = True
         try:
             sock.send(topic_bytes, _SNDMORE_NOBLOCK)
         except zmq.Again:
             self.dropped += 1
-            return False
+            complete = False
+            sock.setsockopt(zmq.XPUB_NODROP, 0)
+            try:
+                sock.send(topic_bytes, _SNDMORE_NOBLOCK)  # cannot block: full pipes are skipped
+            finally:
+                sock.setsockopt(zmq.XPUB_NODROP, 1)
         # the first frame passed the HWM check: libzmq keeps a multipart message whole
         sock.send(payload, _NOBLOCK)
         self.sent += 1
         self._n_since_drain += 1
         if self._n_since_drain >= _DRAIN_EVERY:
             self.drain()
-        return True
+        return complete
 
     def drain(self) -> int:
         """Read pending subscription notices (XPUB); returns how many were read."""

@@ -178,14 +178,16 @@ def test_full_hwm_drops_are_counted_never_block():
         assert pub.wait_for_subscriber(5000)
         n = 3000
         results = [pub.send(frame(i)) for i in range(n)]   # the subscriber reads nothing meanwhile
-        assert pub.dropped == results.count(False) > 0
-        assert pub.sent + pub.dropped == n
+        assert pub.dropped == results.count(False) > 0     # counted, and send never blocked
+        assert pub.sent == n
         got = []
         while (m := sub.recv(timeout_ms=100)) is not None and isinstance(m, Frame):
             got.append(m)
-        assert len(got) == pub.sent
-        # the frames sent after the queue had room again show the gap to the subscriber
-        assert sub.dropped == got[-1].seq + 1 - len(got)
+        assert 0 < len(got) < n and [m.seq for m in got] == list(range(len(got)))
+        # the next frame that fits shows the subscriber the gap: exactly the frames it missed
+        assert pub.send(frame(n))
+        assert sub.recv(timeout_ms=2000) == frame(n)
+        assert sub.dropped == n - len(got)
     finally:
         sub.close()
         pub.close()

@@ -125,49 +125,57 @@ def test_sockets_section_says_what_the_publisher_is(port):
             sub.close(0)
 
 
-def test_xpub_nodrop_overflow_is_as_documented():
-    """§1: with XPUB_NODROP a message is refused (counted) when any subscriber's pipe is
-    full, so it reaches no subscriber; once that subscriber reads, all receive again."""
+def test_a_stalled_subscriber_misses_messages_the_others_do_not():
+    """§1: a full subscriber pipe is counted (XPUB_NODROP refuses the send) and the
+    message is re-sent past that pipe only: the reader that keeps up gets every message,
+    the stalled one sees a seq gap when it reads again."""
     import zmq
 
     from fapstream.transport import Publisher, Subscriber
 
-    assert "is full, so such a message reaches no subscriber" in DOC
+    assert "only the stalled subscriber misses it" in " ".join(DOC.split())
     ctx = zmq.Context()
     pub = Publisher("inproc://nodrop-doc", hwm=20, context=ctx)
-    stalled = ctx.socket(zmq.SUB)
+    stalled = ctx.socket(zmq.SUB)                  # a plain SUB with a small pipe
     stalled.rcvhwm = 20
     stalled.setsockopt(zmq.SUBSCRIBE, b"s/")
     stalled.connect("inproc://nodrop-doc")
+
+    def stalled_recv(timeout_ms):
+        if not stalled.poll(timeout_ms):
+            return None
+        return wire.DATA_DECODER.decode(stalled.recv_multipart()[1])
+
     reader = Subscriber("inproc://nodrop-doc", stream="s", context=ctx)
     try:
         assert pub.wait_for_subscriber(5000)
         for _ in range(500):                         # until both subscriptions are registered
             pub.send(wire.Heartbeat(v=1, stream="s", pts_ns=0, wall_ns=0))
-            if stalled.poll(10) and reader.recv(timeout_ms=1000) is not None:
+            if stalled_recv(10) is not None and reader.recv(timeout_ms=1000) is not None:
                 break
-        while stalled.poll(0):
-            stalled.recv_multipart()
+        while stalled_recv(0) is not None:
+            pass
         while reader.recv(timeout_ms=0) is not None:
             pass
         pub.sent = pub.dropped = 0
-
-        def send_and_read(seqs, both=False):
-            got = []
-            for s in seqs:
-                pub.send(wire.Heartbeat(v=1, stream="s", pts_ns=s, wall_ns=0))
-                while (m := reader.recv(timeout_ms=0)) is not None:
-                    got.append(m.pts_ns)
-                while both and stalled.poll(0):
-                    stalled.recv_multipart()
-            return got
-
-        got = send_and_read(range(200))              # the reader keeps up, `stalled` reads nothing
-        assert 0 < pub.dropped and pub.sent + pub.dropped == 200
-        assert got == list(range(pub.sent))          # the reader lost every refused message too
-        sent_before = pub.sent                       # `stalled` reads again: all receive again
-        got = send_and_read(range(200, 400), both=True)
-        assert len(got) == pub.sent - sent_before > 0 and got == sorted(got)
+        frames = [wire.make_frame(stream="s", utt=0, seq=i, t_ns=0, pts_ns=0, wall_ns=0)
+                  for i in range(400)]
+        got = []
+        for f in frames:                             # `stalled` reads nothing meanwhile
+            pub.send(f)
+            while (m := reader.recv(timeout_ms=0)) is not None:
+                got.append(m.seq)
+        while (m := reader.recv(timeout_ms=200)) is not None:
+            got.append(m.seq)
+        assert pub.sent == 400 and pub.dropped > 0   # overflow counted ...
+        assert got == list(range(400)) and reader.dropped == 0   # ... and the reader lost nothing
+        seen = []
+        while (m := stalled_recv(0)) is not None:
+            seen.append(m.seq)
+        # the stalled subscriber got what its pipe held, then nothing: the next frame shows the gap
+        assert 0 < len(seen) < 400 and seen == list(range(len(seen)))
+        pub.send(wire.make_frame(stream="s", utt=0, seq=400, t_ns=0, pts_ns=0, wall_ns=0))
+        assert stalled_recv(2000).seq == 400
     finally:
         reader.close()
         stalled.close(0)
