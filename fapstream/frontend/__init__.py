@@ -67,7 +67,8 @@ class UnknownCharacterError(FapStreamError, ValueError):
     def __init__(self, lang: str, chars: list[str]):
         self.chars = chars
         shown = ", ".join(f"{c!r} (U+{ord(c):04X} {unicodedata.name(c, '?')})" for c in chars)
-        super().__init__(f"{lang} front end cannot read {shown}; remove them or use lenient")
+        super().__init__(f"{lang} front end cannot read {shown}; remove them, or drop them with "
+                         f"lenient=True ('fapstream phonemes --lenient')")
 
 
 class UnknownCharacterWarning(UserWarning):
