@@ -480,13 +480,16 @@ class Producer:
         self._stop = True
 
     def shutdown(self) -> None:
-        """Send ``end`` for the running utterance (reason cancelled) and close the sockets."""
+        """Send ``end`` (reason cancelled) for the running and every queued utterance, then close.
+
+        A client waiting for the ``end`` of an utterance it queued always gets one.
+        """
         if self._closed:
             return
-        cur = self._current
-        if cur is not None:
-            self._send(End(v=1, stream=self.stream, utt=cur.utt, reason="cancelled", pts_ns=self.clock()))
-            self._current = None
+        jobs = ([self._current] if self._current is not None else []) + list(self._queue)
+        for job in jobs:
+            self._send(End(v=1, stream=self.stream, utt=job.utt, reason="cancelled", pts_ns=self.clock()))
+        self._current = None
         self._queue.clear()
         self.close()
 

@@ -185,7 +185,8 @@ def test_a_stalled_subscriber_misses_messages_the_others_do_not():
 
 def test_cancel_and_shutdown_are_as_documented(port):
     """§8/§9: cancel replies, queued cancel (no utterance event), ramp without phone,
-    a second cancel keeps the 150 ms bound, shutdown: end without a ramp, queue dropped."""
+    a second cancel keeps the 150 ms bound, shutdown: end without a ramp, and an end for
+    every queued utterance too."""
     import msgspec
 
     from fapstream.producer import CANCEL_RAMP_NS, Producer
@@ -194,7 +195,7 @@ def test_cancel_and_shutdown_are_as_documented(port):
 
     for phrase in ("they\n  **omit `phone`**", "no `utterance` event and no frame were ever sent",
                    "**without a ramp**", '`{"ok": true, "utt": nil}`',
-                   "drops the queued utterances without an `end` each"):
+                   "for each queued utterance (which never"):
         assert phrase in DOC, phrase
     clock = _ManualClock()
     p = Producer(f"tcp://127.0.0.1:{port}", None, synthesize=synthesize, clock=clock,
@@ -236,8 +237,8 @@ def test_cancel_and_shutdown_are_as_documented(port):
               if isinstance(m, (wire.UtteranceMsg, wire.End))]
     assert events == [("UtteranceMsg", a.utt, None), ("End", b.utt, "cancelled"),
                       ("End", a.utt, "cancelled"), ("UtteranceMsg", c.utt, None),
-                      ("End", c.utt, "cancelled")], events   # no utterance for b, no end for d
-    assert d.utt not in {m.utt for m in got if hasattr(m, "utt")}
+                      ("End", c.utt, "cancelled"), ("End", d.utt, "cancelled")], events
+    # no utterance event for b or d: they never started; but each got its end
     frames_a = [m for m in got if isinstance(m, wire.Frame) and m.utt == a.utt]
     shown, ramp = frames_a[n_shown - 1], frames_a[n_shown:]
     assert ramp and all(f.phone is msgspec.UNSET for f in ramp)
@@ -245,7 +246,7 @@ def test_cancel_and_shutdown_are_as_documented(port):
     frames_c = [m for m in got if isinstance(m, wire.Frame) and m.utt == c.utt]
     end_c = next(m for m in got if isinstance(m, wire.End) and m.utt == c.utt)
     assert frames_c and frames_c[-1].fap_values().any()   # shutdown: no ramp to rest
-    assert got.index(end_c) == len(got) - 1 or not isinstance(got[got.index(end_c) + 1], wire.Frame)
+    assert not any(isinstance(m, wire.Frame) for m in got[got.index(end_c):])
     assert end_c.pts_ns == stop_ns
     seqs = [m.seq for m in got if isinstance(m, wire.Frame)]
     assert seqs == list(range(len(seqs)))
