@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 
 NAME = "visemes"
 HELP = "viseme clustering of a model's lip targets (Ward + silhouette + k-means), dendrogram PNG"
@@ -42,6 +43,12 @@ def run(args: argparse.Namespace) -> int:
     res = cluster(m)
     if args.output:
         require("matplotlib", "train")
-        dendrogram_png(res, args.output, title=f"{m.kind} model ({m.lang}): lip-target clustering")
+        try:
+            dendrogram_png(res, args.output, title=f"{m.kind} model ({m.lang}): lip-target clustering")
+        except ValueError as e:  # matplotlib's "Format 'txt' is not supported ...": name the file
+            if "not supported" not in str(e):
+                raise
+            raise ValueError(f"{args.output}: {e}") from None
+        print(f"fapstream visemes: dendrogram -> {args.output}", file=sys.stderr)
     print(json.dumps(res.to_json(), ensure_ascii=False) if args.json else format_clusters(res))
     return 0

@@ -17,3 +17,15 @@ def test_plot_to_an_unknown_format_names_the_file(tmp_path, capsys):
     assert main(["plot", "Okno", "-o", str(out)]) == 1
     (line,) = capsys.readouterr().err.splitlines()
     assert line.startswith(f"fapstream: error: {out}: Format 'txt' is not supported"), line
+
+
+def test_visemes_dendrogram_to_an_unknown_format_names_the_file(tmp_path, capsys):
+    out = tmp_path / "tree.txt"
+    assert main(["visemes", "--model", "targets", "-o", str(out)]) == 1
+    (line,) = capsys.readouterr().err.splitlines()
+    assert line.startswith(f"fapstream: error: {out}: Format 'txt' is not supported"), line
+    png = tmp_path / "tree.png"
+    assert main(["visemes", "--model", "targets", "-o", str(png), "--json"]) == 0
+    captured = capsys.readouterr()
+    assert png.read_bytes()[:4] == b"\x89PNG" and captured.out.startswith("{")  # stdout stays JSON
+    assert captured.err == f"fapstream visemes: dendrogram -> {png}\n"
