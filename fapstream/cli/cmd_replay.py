@@ -2,7 +2,9 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 
 NAME = "replay"
 HELP = "republish a .faplog recording (same bytes, recorded spacing or --speed)"
@@ -20,7 +22,7 @@ examples:
   fapstream replay talk.faplog --pub tcp://127.0.0.1:6000 --speed max
   fapstream replay talk.faplog & fapstream listen --json
 
-exit codes: 0 ok, 1 unreadable file or cannot bind, 2 usage."""
+exit codes: 0 ok (also Ctrl-C or SIGTERM), 1 unreadable file or cannot bind, 2 usage."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -34,10 +36,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="wait up to S seconds for a first subscriber before sending (default 1)")
 
 
+def _term(signum, frame):  # noqa: ARG001 - SIGTERM (kill, timeout(1)) stops like Ctrl-C
+    raise KeyboardInterrupt
+
+
 def run(args: argparse.Namespace) -> int:
     from ..errors import ConfigError
-    from ..log import read_log, replay
-    from ..transport import Publisher
+    from ..log import read_log
 
     if args.speed == "max":
         speed = None
@@ -49,9 +54,32 @@ def run(args: argparse.Namespace) -> int:
         if not speed > 0:
             raise ConfigError(f"--speed {args.speed!r}: a number > 0 or 'max'")
     _, records = read_log(args.file)
+    if threading.current_thread() is not threading.main_thread():
+        return _replay(args, records, speed)           # signal handlers are the main thread's only
+    previous = signal.signal(signal.SIGTERM, _term)
+    try:
+        return _replay(args, records, speed)
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _replay(args: argparse.Namespace, records, speed: float | None) -> int:
+    from ..log import replay
+    from ..transport import Publisher
+
     with Publisher(args.pub) as pub:
         if args.wait > 0:
             pub.wait_for_subscriber(int(args.wait * 1000))
-        n = replay(records, pub.send_raw, speed=speed)
-        print(f"fapstream replay: {n} records sent, {pub.dropped} dropped", file=sys.stderr)
+        sent = [0]
+
+        def send(topic: bytes, payload: bytes) -> None:
+            pub.send_raw(topic, payload)
+            sent[0] += 1
+
+        stopped = ""
+        try:
+            replay(records, send, speed=speed)
+        except KeyboardInterrupt:  # Ctrl-C (or SIGTERM, see run) ends a replay early: not an error
+            stopped = " (stopped early)"
+        print(f"fapstream replay: {sent[0]} records sent, {pub.dropped} dropped{stopped}", file=sys.stderr)
     return 0

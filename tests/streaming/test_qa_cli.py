@@ -63,3 +63,34 @@ def test_serve_refuses_a_bad_model_at_start(model, message):
     assert r.returncode == 1
     (line,) = r.stderr.splitlines()
     assert line.startswith("fapstream: error: ") and message in line, line
+
+
+def test_replay_stopped_by_sigterm_says_so_and_exits_0(tmp_path):
+    from fapstream.transport import Subscriber
+
+    from .test_service import free_port
+
+    talk = tmp_path / "talk.faplog"
+    r = cli("record", "-o", str(talk), "Dobrý den, já jsem mluvící hlava a dnes budu dlouho povídat o počasí.")
+    assert r.returncode == 0, r.stderr
+    total = int(r.stderr.split()[2])                    # "fapstream record: N records -> ..."
+    pub = f"tcp://127.0.0.1:{free_port()}"
+    proc = subprocess.Popen([PY, "-m", "fapstream", "replay", str(talk), "--pub", pub, "--wait", "20"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=REPO)
+    try:
+        with Subscriber(pub) as sub:
+            for _ in range(200):                          # a hang guard: until the first record arrives
+                sub.recv(timeout_ms=100)
+                if sub.received:                          # a wire message (not a local Lost/neutral frame)
+                    break
+            assert sub.received
+        proc.send_signal(signal.SIGTERM)                  # the recording spans seconds: mid-replay
+        out, err = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 0, err
+    (line,) = err.splitlines()
+    assert line.startswith("fapstream replay: ") and line.endswith(" dropped (stopped early)"), line
+    assert 0 < int(line.split()[2]) < total
