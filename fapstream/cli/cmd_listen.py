@@ -21,8 +21,9 @@ sent on the wire) is printed when the producer falls silent for 750 ms, and a
 neutral frame follows it.
 
 The stats line (stderr, updated in place on a terminal, printed once at the
-end otherwise) shows messages and frames received, frame rate, sequence gaps
-(dropped), malformed payloads and whether the producer is lost.
+end otherwise) shows messages and frames received from the producer (the
+local lost event and its neutral frame do not count), frame rate, sequence
+gaps (dropped), malformed payloads and whether the producer is lost.
 
 examples:
   fapstream listen                                   tcp://127.0.0.1:5570, stream 'default'
@@ -86,12 +87,13 @@ def _listen(args: argparse.Namespace) -> int:
     start = time.monotonic()
     deadline = None if args.duration is None else start + args.duration
     n_msgs = n_frames = 0
+    relaxing = False  # the neutral frame right after a local Lost is ours, not the producer's
     last_stats = 0.0
     out = sys.stdout
 
     def stats(sub) -> str:
         el = max(time.monotonic() - start, 1e-9)
-        return (f"{n_msgs} messages, {n_frames} frames ({n_frames / el:.1f}/s), dropped {sub.dropped}, "
+        return (f"{sub.received} messages, {n_frames} frames ({n_frames / el:.1f}/s), dropped {sub.dropped}, "
                 f"malformed {sub.malformed}{', LOST' if sub.stats()['lost'] else ''}")
 
     with Subscriber(args.endpoint, stream=args.stream, curve_server_key=key) as sub:
@@ -106,7 +108,9 @@ def _listen(args: argparse.Namespace) -> int:
                 msg = sub.recv(timeout_ms=timeout)
                 if msg is not None:
                     n_msgs += 1
-                    n_frames += isinstance(msg, Frame)
+                    if isinstance(msg, Frame):
+                        n_frames += not relaxing
+                    relaxing = isinstance(msg, Lost)
                     if not args.quiet:
                         if args.json:
                             out.write(json.dumps(_json(msg, sub, jsonl, Lost, Frame)) + "\n")

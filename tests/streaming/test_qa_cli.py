@@ -94,3 +94,14 @@ def test_replay_stopped_by_sigterm_says_so_and_exits_0(tmp_path):
     (line,) = err.splitlines()
     assert line.startswith("fapstream replay: ") and line.endswith(" dropped (stopped early)"), line
     assert 0 < int(line.split()[2]) < total
+
+
+def test_listen_without_a_producer_counts_nothing_received():
+    from .test_service import free_port
+
+    r = cli("listen", f"tcp://127.0.0.1:{free_port()}", "--duration", "3")   # nobody publishes there
+    assert r.returncode == 0, r.stderr
+    (line,) = r.stderr.splitlines()
+    # it used to say "2 messages, 1 frames": its own lost event and neutral frame
+    assert line.startswith("0 messages, 0 frames (0.0/s), dropped 0, malformed 0"), line
+    assert ("lost: no message for" in r.stdout) == line.endswith(", LOST")
