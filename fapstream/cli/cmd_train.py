@@ -72,19 +72,19 @@ def run(args: argparse.Namespace) -> int:
             raise ValueError(f"--params: unknown parameter {p!r} (known: {', '.join(ARTIC_PARAMS)})")
     pb = progress_bar(len(files), "reading")
     norm = Normaliser.fit(_tick(iter_dir(args.data, lang), pb))
-    if pb:
+    if pb is not None:
         pb.close()
     recs = [norm.apply(r) for r in iter_dir(args.data, lang)]
     params = tuple(args.params) if args.params else tr.measured_params(recs)
     if args.model == "cm":
         pb = progress_bar(len(params), "cm")
         model = tr.train_cm(recs, lang, params=params, heldout_frac=args.heldout, seed=args.seed,
-                            progress=(lambda _p: pb.update(1)) if pb else None)
+                            progress=(lambda _p: pb.update(1)) if pb is not None else None)
     else:
         pb = progress_bar(None, "trees")
         model = tr.train_targets(recs, lang, params=params, folds=args.folds, seed=args.seed,
-                                 progress=(lambda n: pb.update(n)) if pb else None)
-    if pb:
+                                 progress=(lambda n: pb.update(n)) if pb is not None else None)
+    if pb is not None:
         pb.close()
     model.trained_on.update({"data": str(args.data), "lang": lang, "normaliser": norm.to_json(),
                              "files": len(files)})
@@ -96,6 +96,6 @@ def run(args: argparse.Namespace) -> int:
 
 def _tick(it, pb):
     for x in it:
-        if pb:
+        if pb is not None:
             pb.update(1)
         yield x
