@@ -113,6 +113,11 @@ class Header:
 def parse_header(data: bytes, path: str) -> tuple[Header, Iterator[tuple[int, list[bytes]]]]:
     """The header (version = first token, fps/nframes = last two, name = the rest) and
     the iterator over the remaining lines."""
+    if b"fapstream-log" in data[:64]:       # the msgpack header of a .faplog
+        raise FileFormatError("a fapstream .faplog recording, not an MPEG-4 text file "
+                              "(convert it with 'fapstream export')", path=path, line=None)
+    if b"\x00" in data[:4096]:              # an image, video, archive ...: no text file holds NUL
+        raise FileFormatError("binary data, not a text MPEG-4 .fap/.bap file", path=path, line=None)
     it = lines(data)
     first = next(it, None)
     if first is None:
