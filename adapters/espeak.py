@@ -97,7 +97,9 @@ CS_PHONEMES: Mapping[str, str] = {
     "p": "p", "b": "b", "t": "t", "d": "d", "c": "T", "J": "D", "k": "k", "g": "g",
     "ts": "c", "dz": "q", "tS": "C", "dZ": "Q", "f": "f", "v": "v", "s": "s", "z": "z",
     "S": "S", "Z": "Z", "x": "x", "h": "h", "h\\": "h", "Q": "G", "G": "G", "r": "r",
-    "R": "R", "R^": "^", "R2": "R", "R3": "^", "r'": "R", "r'/": "^", "l": "l", "j": "j", "m": "m",
+    # the cs voice's "R" is plain r and "R^" every ř (observed: ruka R 'u k a, bratr b R 'a t r-,
+    # řeka/moře/tři all R^): ř is voiced "R" here, devoiced to "^" by _devoice_rz
+    "R": "r", "R^": "R", "R2": "R", "R3": "^", "r'": "R", "r'/": "^", "l": "l", "j": "j", "m": "m",
     "M": "M", "n": "n", "N": "N", "n^": "~", "J^": "~", "?": "?", "_": "#", "_:": "#",
     "_!": "#", "_^_": "#",
     # ";" is the cs voice's hiatus unit between a vowel-final and a vowel-initial
@@ -271,6 +273,8 @@ def synthesize(text: str, lang: str = "cs", rate: float = 1.0) -> Utterance:
             a = t_ns + j * share
             b = t_end if j == len(phones) - 1 else a + share
             timeline.append((ph, a, b))
+    if lang == "cs":
+        _devoice_rz(timeline)
     _shift_stop_closures(lang, timeline)
     # a pause between sentences is long: "$" as in the rule front end and the readers
     timeline = [("$" if ph == "#" and b - a >= LONG_PAUSE_NS else ph, a, b)
@@ -284,6 +288,26 @@ def synthesize(text: str, lang: str = "cs", rate: float = 1.0) -> Utterance:
     segments.append(Segment(phone="$", start_ns=tail_start,
                             dur_ns=max(1, audio.duration_ns - tail_start)))
     return Utterance(lang=lang, segments=tuple(segments), text=text, audio=audio)
+
+
+def _voiceless_obstruent(phone: str) -> bool:
+    try:
+        p = info("cs", phone)
+    except KeyError:
+        return False
+    return p.manner in ("stop", "affricate", "fricative") and not p.voiced and phone != "?"
+
+
+def _devoice_rz(timeline: list[tuple[str, int, int]]) -> None:
+    """espeak marks no ř voicing: ř next to a voiceless obstruent or before a pause is "^"
+    (tři, keř, hořký), as the rule front end says; elsewhere it stays "R" (moře, řád)."""
+    for k, (ph, a, b) in enumerate(timeline):
+        if ph != "R":
+            continue
+        before = timeline[k - 1][0] if k else "$"
+        after = timeline[k + 1][0] if k + 1 < len(timeline) else "$"
+        if _voiceless_obstruent(before) or _voiceless_obstruent(after) or after in ("#", "$"):
+            timeline[k] = ("^", a, b)
 
 
 def _is_voiceless_stop(lang: str, phone: str) -> bool:

@@ -14,3 +14,15 @@ def test_unknown_character_advice_is_a_real_option(capsys):
     out = capsys.readouterr()
     assert out.out == "$ ? a h o j s r e n $\n"                  # glottal stop, ø dropped
     assert "dropped characters" in out.err
+
+
+def test_espeak_r_and_rz_agree_with_the_rules():
+    """espeak-ng's cs voice writes plain r as "R" and every ř as "R^"; they were read as ř and
+    voiceless ř, so `--engine espeak` turned "Dobrý den" into "d o b R I ..." (ř)."""
+    from fapstream.frontend import text_to_utterance
+
+    words = ["Dobrý den", "ruka", "bratr", "řeka", "moře", "Dvořák", "tři auta", "keř", "hořký", "přes"]
+    for text in words:
+        espeak = [s.phone for s in text_to_utterance(text, lang="cs", engine="espeak").segments]
+        rules = [s.phone for s in text_to_utterance(text, lang="cs").segments]
+        assert espeak == rules, text
