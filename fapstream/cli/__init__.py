@@ -91,6 +91,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if debug:
             raise
         text = str(e).splitlines()[0] if str(e) else type(e).__name__
+        if isinstance(e, OSError) and e.filename is not None and e.strerror:
+            text = f"{e.filename}: {e.strerror}"  # not "[Errno 2] No such file or directory: 'x'"
         if isinstance(e, KeyError) and e.args:
             text = str(e.args[0])
         return fail(text)
