@@ -246,6 +246,7 @@ class SubscriberCore:
         self.malformed = 0
         self.received = 0
         self.lost = False
+        self.heard = False  # silence only counts once a producer was heard: none yet, none lost
         self.hello: Hello | None = None
         self._next_seq: dict[str, int] = {}
         self._last_ns = clock()
@@ -257,6 +258,7 @@ class SubscriberCore:
         """Note that a message arrived (resets the silence); returns the receive time in ns."""
         now = self._last_ns = self.clock()
         self.lost = False
+        self.heard = True
         self.received += 1
         return now
 
@@ -274,6 +276,7 @@ class SubscriberCore:
         """
         self._last_ns = self.clock()
         self.lost = False
+        self.heard = True
         self.received += 1
         route = self._routes.get(raw_topic)
         try:
@@ -313,8 +316,9 @@ class SubscriberCore:
         return None
 
     def wait_ns(self) -> int:
-        """How long until the producer counts as lost (0 when already, or when already reported)."""
-        if self.lost:
+        """How long until the producer counts as lost (0 when already; the full period when
+        already reported or when no producer was heard yet)."""
+        if self.lost or not self.heard:
             return self.lost_after_ns
         return max(0, self._last_ns + self.lost_after_ns - self.clock())
 
@@ -323,8 +327,10 @@ class SubscriberCore:
         return self._pending.pop(0) if self._pending else None
 
     def check_lost(self) -> Any | None:
-        """``Lost`` when the silence passed ``lost_after_ns`` (a neutral frame follows it)."""
-        if self.lost:
+        """``Lost`` when the silence since the last message passed ``lost_after_ns`` (a
+        neutral frame follows it). Before any message nothing can be lost: a subscriber
+        started ahead of its producer just waits."""
+        if self.lost or not self.heard:
             return None
         silence_ns = self.clock() - self._last_ns
         if silence_ns < self.lost_after_ns:
@@ -342,7 +348,7 @@ class SubscriberCore:
 
     def stats(self) -> dict:
         return {"received": self.received, "dropped": self.dropped, "malformed": self.malformed,
-                "lost": self.lost}
+                "lost": self.lost, "heard": self.heard}
 
 
 class Subscriber:

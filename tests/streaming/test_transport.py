@@ -159,6 +159,17 @@ def test_lost_after_750ms_of_silence_then_a_neutral_frame(pair):
     assert not sub.stats()["lost"]
 
 
+def test_no_producer_heard_yet_is_not_a_lost_producer(pair):
+    pub, sub, clock = pair
+    clock.advance(10 * LOST_AFTER_NS)               # started ahead of its producer
+    assert sub.recv(timeout_ms=30) is None          # no Lost, no neutral frame: nothing to lose
+    assert not sub.stats()["heard"] and not sub.stats()["lost"]
+    pub.send(frame(0))
+    assert sub.recv(timeout_ms=2000) == frame(0)
+    clock.advance(LOST_AFTER_NS)
+    assert isinstance(sub.recv(timeout_ms=30), Lost)   # from now on silence counts
+
+
 def test_a_backlog_is_not_silence(pair):
     pub, sub, clock = pair
     pub.send(frame(0))
