@@ -17,7 +17,7 @@ examples:
   fapstream face build                      rewrite the shipped default face
   fapstream face build --out myface/        write a copy to edit
   fapstream face info                       the default face
-  fapstream face info shared/conformance/faces/candide3 --json
+  fapstream face info ../shared/conformance/faces/candide3 --json
 
 exit codes: 0 ok, 1 invalid face (the message names what is wrong), 2 usage."""
 

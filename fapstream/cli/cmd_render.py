@@ -30,7 +30,7 @@ examples:
   fapstream render "Dobrý den" -o out/hello.mp4
   fapstream render --lang cs --engine espeak "Dobrý den, já jsem mluvící hlava." -o out/demo.mp4
   fapstream render --lang en --view three-quarter --size 1280x720 "Hello there" -o hello.mp4
-  fapstream render --from talk.fap --face shared/conformance/faces/candide3 -o candide.mp4
+  fapstream render --from talk.fap --face ../shared/conformance/faces/candide3 -o candide.mp4
   fapstream render --listen tcp://127.0.0.1:5570 --duration 10 -o live.mp4
   fapstream render "Ahoj" --view mouth -o frames/        (PNG sequence)
 

@@ -16,7 +16,7 @@ with a message pointing to 'fapstream render', which writes an MP4 instead.
 examples:
   fapstream view "Dobrý den"
   fapstream view --listen tcp://127.0.0.1:5570
-  fapstream view --from talk.fap --face shared/conformance/faces/candide3
+  fapstream view --from talk.fap --face ../shared/conformance/faces/candide3
 
 exit codes: 0 ok, 1 no display or a bad source/face, 2 usage."""
 

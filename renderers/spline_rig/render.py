@@ -376,6 +376,13 @@ def _rot_y(a):
     return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]])
 
 
+def _chmod_like_new_file(path: Path) -> None:
+    """Give *path* the mode a plainly created file would have (0666 minus the umask)."""
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(path, 0o666 & ~umask)
+
+
 _VIDEO_SUFFIXES = (".mp4", ".mkv", ".mov", ".m4v", ".webm", ".avi")
 
 
@@ -524,6 +531,7 @@ class RigRenderer:
         try:
             if wav is None:
                 shutil.move(str(tmp), self.output)
+                _chmod_like_new_file(self.output)  # mkstemp made it 0600
             else:
                 _mux(tmp, wav, self.output)
         finally:
