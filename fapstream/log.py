@@ -300,6 +300,10 @@ def encode_messages(messages: Iterable[Any], writer: LogWriter, *, lead_ns: int 
     return n
 
 
+# export_fap writes one record per frame slot, idle ones included: a day at most
+MAX_EXPORT_SPAN_NS = 86_400 * 10**9
+
+
 def export_fap(path: str | Path, *, stream: str | None = None, name: str | None = None) -> Any:
     """A log's frames as an MPEG-4 ``FapFile`` at the stream's ``hello.fps``.
 
@@ -327,6 +331,11 @@ def export_fap(path: str | Path, *, stream: str | None = None, name: str | None 
     slots: dict[int, Frame] = {}
     if frames:
         pts0 = frames[0].pts_ns
+        span_ns = max(fr.pts_ns for fr in frames) - pts0
+        if span_ns > MAX_EXPORT_SPAN_NS:  # every slot becomes a record: refuse before allocating them
+            raise FileFormatError(f"frames of stream {stream!r} span {span_ns / 1e9:.0f} s (pts_ns "
+                                  f"{pts0} .. {pts0 + span_ns}); a .fap export is limited to "
+                                  f"{MAX_EXPORT_SPAN_NS // 10**9} s", path=str(path))
         for fr in frames:
             slots[max(0, round((fr.pts_ns - pts0) * fps / 1e9))] = fr  # a later frame wins a slot
     n = max(slots) + 1 if slots else 0

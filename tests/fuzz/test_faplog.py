@@ -78,3 +78,26 @@ def test_msgpack_logs_with_hostile_values(tmp_path_factory, header, records):
 ])
 def test_edge_bytes(tmp_path, blob):
     check(read_everything, tmp_path / "x.faplog", blob)
+
+
+def test_frames_spanning_centuries_are_refused_not_allocated(tmp_path):
+    """export_fap writes a record per frame slot: a pts_ns jump of 2**62 ns must not try to
+    build 10**11 idle frames (the long fuzz run was killed by exactly that)."""
+    import msgspec
+
+    from fapstream.log import LogWriter
+    from fapstream.transport import neutral_frame
+    from fapstream.wire import Encoder, Hello
+
+    enc = Encoder()
+    hello = Hello(v=1, stream="default", session=1, fps=25.0, clock="monotonic", lead_ns=0,
+                  tongue_names=[], artic_names=[], pts_ns=0, wall_ns=0)
+    f0 = neutral_frame("default")
+    path = tmp_path / "x.faplog"
+    with LogWriter(path) as w:
+        w.write(1, b"default/event", enc.encode(hello))
+        w.write(2, b"default/frame", enc.encode(f0))
+        w.write(3, b"default/frame", enc.encode(msgspec.structs.replace(f0, pts_ns=2**62)))
+    with pytest.raises(FileFormatError, match=r"span 4611686018 s .*limited to 86400 s") as e:
+        export_fap(path)
+    assert e.value.path == str(path)
