@@ -47,7 +47,11 @@ def producer():
     p.close()
 
 
-scalar = (st.none() | st.booleans() | st.integers(-2**63, 2**64 - 1) | st.floats() | st.text(max_size=8)
+# Integers skip 1e10 .. 2**62: a phone or start time in that range makes synthesis allocate
+# gigabytes for real (the service would be OOM-killed; reported, see the xfail below), and
+# a fuzz run must not take the machine down. Above 2**62 the allocation is refused at once.
+wide_int = st.integers(-2**63, 10**10) | st.integers(2**62, 2**64 - 1)
+scalar = (st.none() | st.booleans() | wide_int | st.floats() | st.text(max_size=8)
           | st.binary(max_size=8) | st.sampled_from(["cs", "en", "a", "$", "#", "ahoj", "s16le", 1.0, 0.5]))
 anything = st.recursive(scalar, lambda inner: st.lists(inner, max_size=3)
                         | st.dictionaries(st.text(max_size=8) | st.integers(-2**63, 2**63 - 1), inner, max_size=3),
@@ -58,7 +62,8 @@ def mostly(good: st.SearchStrategy, bad: st.SearchStrategy = scalar) -> st.Searc
 
 
 phone = mostly(st.sampled_from(["a", "e", "o", "$", "#", "p", "t", "AA", "HH", "zz", ""]))
-nanos = mostly(st.sampled_from([0, 1, 10**6, 5 * 10**7, 10**8, 10**9, 2**63 - 1]) | st.integers(-1, 2**63))
+nanos = mostly(st.sampled_from([0, 1, 10**6, 5 * 10**7, 10**8, 10**9, 2**63 - 1])
+               | st.integers(-1, 10**10) | st.integers(2**62, 2**63))
 segment = st.fixed_dictionaries({"phone": phone, "start_ns": nanos, "dur_ns": nanos},
                                 optional={"x": anything})
 audio = st.fixed_dictionaries({
@@ -71,7 +76,7 @@ FIELDS = {
     "lang": mostly(st.sampled_from(["cs", "en", "cs", "en", "de", ""])),
     "rate": mostly(st.floats(0, 3) | st.sampled_from([0.5, 1.0, 2.0])),
     "voice": mostly(st.text(max_size=70)), "interrupt": mostly(st.booleans()),
-    "utt": mostly(st.integers(-1, 2**64 - 1) | st.integers(0, 5)),
+    "utt": mostly(wide_int | st.integers(0, 5)),
     "segments": mostly(st.lists(segment, max_size=6)), "audio": mostly(audio),
 }
 NEEDS = {"say": ["text", "lang"], "phonemes": ["lang", "segments"], "cancel": [], "status": [],
@@ -125,9 +130,9 @@ def test_the_service_still_speaks_after_the_fuzzing(producer):
 
 
 @pytest.mark.xfail(reason="a phonemes request with dur_ns ~2**63 reaches synthesis, which tries to "
-                          "allocate TiB and ends in the internal-error catch-all (a smaller huge value "
-                          "could allocate for real); needs a duration bound in the producer or wire "
-                          "schema, reported to their owners", strict=False)
+                          "allocate TiB and ends in the internal-error catch-all; ~1e15 ns would "
+                          "allocate gigabytes for real and get the service OOM-killed. Needs a "
+                          "duration bound in the producer or wire schema (reported)", strict=False)
 def test_a_phone_hours_long_is_refused_up_front(producer):
     seg = {"phone": "a", "start_ns": 0, "dur_ns": 2**63 - 1}
     reply = answer(producer, msgpack.packb({"op": "phonemes", "v": 1, "lang": "cs", "segments": [seg]}))
