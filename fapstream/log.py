@@ -191,7 +191,8 @@ def read_messages(path: str | Path, *, strict: bool = False) -> Iterator[Any]:
             yield decoder_for_topic(rec.topic).decode(rec.payload)
         except DecodeError as e:
             if strict:
-                raise FileFormatError(f"record {i}: {e}", path=str(path)) from e
+                one_line = str(e).replace("\r", "\\r").replace("\n", "\\n")  # values may hold newlines
+                raise FileFormatError(f"record {i}: {one_line}", path=str(path)) from e
 
 
 def replay(records: Iterable[Record], send: Callable[[bytes, bytes], Any], *,

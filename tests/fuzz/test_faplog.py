@@ -101,3 +101,15 @@ def test_frames_spanning_centuries_are_refused_not_allocated(tmp_path):
     with pytest.raises(FileFormatError, match=r"span 4611686018 s .*limited to 86400 s") as e:
         export_fap(path)
     assert e.value.path == str(path)
+
+
+def test_a_payload_value_with_a_newline_gives_a_one_line_error(tmp_path):
+    """Found by the 20,000-example run: a mutated message tag held a newline."""
+    from fapstream.log import LogWriter
+
+    path = tmp_path / "x.faplog"
+    with LogWriter(path) as w:
+        w.write(1, b"default/event", msgpack.packb({"type": "u\ntterance", "v": 1}))
+    with pytest.raises(FileFormatError) as e:
+        list(read_messages(path, strict=True))
+    assert "\n" not in str(e.value) and e.value.path == str(path)
