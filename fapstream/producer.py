@@ -40,6 +40,7 @@ import zmq
 
 from .artic import ARTIC_PARAMS, TONGUE_PARAMS
 from .errors import DecodeError, FapStreamError, TransportError
+from .synth import check_duration
 from .transport import DEFAULT_HWM, Publisher
 from .utterance import AudioClip, Utterance
 from .wire import (EVENT_DECODER, MAX_AUDIO_PCM, MAX_CONTROL_MESSAGE, REQUEST_DECODER, Audio, Cancel, Encoder, End,
@@ -54,6 +55,7 @@ HEARTBEAT_NS = 250_000_000     # DESIGN §6: heartbeat every 250 ms at all times
 HELLO_NS = 1_000_000_000       # hello on start and every second (late joiners learn fps/names)
 CANCEL_RAMP_NS = 150_000_000   # DESIGN §5.3: back to rest within 150 ms of media time
 LEAD_NS = 100_000_000          # frames/audio leave 100 ms before their pts (hello.lead_ns)
+MAX_UTTERANCE_NS = 600 * 10**9  # one live utterance: at most 10 min (its frames are made up front)
 AUDIO_CHUNK_NS = 100_000_000   # audio chunk length: small enough to interleave with frames
 _MAX_WAIT_NS = 50_000_000      # never wait longer than this, so stop() is noticed quickly
 
@@ -204,8 +206,12 @@ class Producer:
 
     def phonemes(self, segments: Sequence[Segment], lang: str, *, audio: AudioClip | None = None,
                  interrupt: bool = False, text: str | None = None) -> OkSay:
-        """Queue an utterance with the caller's own timing (a TTS, an aligner, a sign realizer)."""
+        """Queue an utterance with the caller's own timing (a TTS, an aligner, a sign realizer).
+
+        An utterance lasting over ``MAX_UTTERANCE_NS`` (10 min) is refused before synthesis.
+        """
         utterance = Utterance(lang=lang, segments=tuple(segments), text=text, audio=audio)
+        check_duration(utterance.duration_ns, MAX_UTTERANCE_NS)
         anim = self._synthesize(utterance, lang=lang, rate=1.0)
         return self._enqueue(anim.utterance, anim.frames, audio if audio is not None else anim.audio,
                              interrupt)
@@ -522,5 +528,7 @@ def _opt(value: Any) -> Any:
 
 
 def _one_line(e: BaseException) -> str:
+    if isinstance(e, KeyError) and len(e.args) == 1:
+        e = Exception(e.args[0])  # str(KeyError) would quote the message
     text = str(e).strip().splitlines()
     return text[0] if text else type(e).__name__

@@ -29,6 +29,7 @@ from .coart import render
 from .coart.invariants import check_rate
 from .coart.mapping import artic_to_frames
 from .coart.track import ArticTrack, check_fps
+from .errors import ConfigError
 from .utterance import AudioClip, Utterance
 from .wire import MAX_AUDIO_PCM, Audio, End, Frame, Hello, Segment, UtteranceMsg
 
@@ -120,6 +121,17 @@ def _scaled(utt: Utterance, rate: float) -> Utterance:
     return Utterance(utt.lang, segs, utt.text)
 
 
+MAX_DURATION_NS = 3600 * 10**9  # one hour of media time per utterance
+
+
+def check_duration(duration_ns: int, limit_ns: int = MAX_DURATION_NS) -> int:
+    """*duration_ns* if it is at most *limit_ns*, else ``ConfigError`` saying to split it."""
+    if duration_ns > limit_ns:
+        raise ConfigError(f"utterance lasts {duration_ns / 1e9:.6g} s; at most {limit_ns / 1e9:g} s "
+                          "can be synthesized at once: split it")
+    return duration_ns
+
+
 def synthesize(text_or_utterance: "str | Utterance", lang: str = "cs", fps: float = 25,
                model="targets", engine: str = "rules", rate: float = 1.0) -> Animation:
     """Text or a timed ``Utterance`` -> ``Animation``.
@@ -133,6 +145,11 @@ def synthesize(text_or_utterance: "str | Utterance", lang: str = "cs", fps: floa
     model : "targets", "cm", a ``model.json`` path, or a loaded model.
     engine : "rules" or "espeak" (text only).
     rate : speaking rate factor in [0.5, 2.0] (2 = twice as fast); else ``ValueError``.
+
+    Raises
+    ------
+    ConfigError when the utterance lasts longer than ``MAX_DURATION_NS`` (one hour):
+    its frames are computed at once, so an absurd duration would exhaust memory.
     """
     rate = check_rate(rate)
     fps = check_fps(fps)
@@ -143,5 +160,6 @@ def synthesize(text_or_utterance: "str | Utterance", lang: str = "cs", fps: floa
         utt = text_to_utterance(text_or_utterance, lang=lang, engine=engine, rate=rate)
     else:
         raise TypeError(f"synthesize takes text or an Utterance, not {type(text_or_utterance).__name__}")
+    check_duration(utt.duration_ns)
     track, m = render(utt, model=model, fps=fps)
     return Animation(utt, track, m)

@@ -5,9 +5,9 @@ Inputs: arbitrary bytes, arbitrary msgpack values, and well-formed requests of
 every op with hostile field values (the ones most likely to get past the
 decoder into synthesis and scheduling). The producer keeps running between
 examples, with its queue growing and cancelled, so requests meet real state.
-Only one kind of request is known to end in the ``internal error`` catch-all
-(an unanticipated exception): a phone lasting hours, which synthesis tries to
-allocate frames for (``test_a_phone_hours_long_is_refused_up_front``, xfail).
+No request may end in the ``internal error`` catch-all (an unanticipated
+exception); a phone lasting hours, which synthesis would allocate frames for, is
+refused up front (``test_a_phone_hours_long_is_refused_up_front``).
 """
 from __future__ import annotations
 
@@ -47,10 +47,9 @@ def producer():
     p.close()
 
 
-# Integers skip 1e10 .. 2**62: a phone or start time in that range makes synthesis allocate
-# gigabytes for real (the service would be OOM-killed; reported, see the xfail below), and
-# a fuzz run must not take the machine down. Above 2**62 the allocation is refused at once.
-wide_int = st.integers(-2**63, 10**10) | st.integers(2**62, 2**64 - 1)
+# Any integer: an utterance longer than producer.MAX_UTTERANCE_NS (10 min) is refused before
+# synthesis, so no time value can make the service allocate gigabytes.
+wide_int = st.integers(-2**63, 2**64 - 1)
 scalar = (st.none() | st.booleans() | wide_int | st.floats() | st.text(max_size=8)
           | st.binary(max_size=8) | st.sampled_from(["cs", "en", "a", "$", "#", "ahoj", "s16le", 1.0, 0.5]))
 anything = st.recursive(scalar, lambda inner: st.lists(inner, max_size=3)
@@ -63,7 +62,7 @@ def mostly(good: st.SearchStrategy, bad: st.SearchStrategy = scalar) -> st.Searc
 
 phone = mostly(st.sampled_from(["a", "e", "o", "$", "#", "p", "t", "AA", "HH", "zz", ""]))
 nanos = mostly(st.sampled_from([0, 1, 10**6, 5 * 10**7, 10**8, 10**9, 2**63 - 1])
-               | st.integers(-1, 10**10) | st.integers(2**62, 2**63))
+               | st.integers(-1, 2**63))
 segment = st.fixed_dictionaries({"phone": phone, "start_ns": nanos, "dur_ns": nanos},
                                 optional={"x": anything})
 audio = st.fixed_dictionaries({
@@ -115,10 +114,8 @@ def answer(p: Producer, data: bytes) -> dict:
 def test_no_request_breaks_the_service(producer, data):
     reply = answer(producer, data)
     event("ok" if reply["ok"] else reply["error"].split(":")[0][:30])
-    if not reply["ok"] and reply["error"].startswith("internal error"):
-        # the catch-all kept the service alive, but the request should have been refused
-        # up front: only the known case below (a phone hours long) may get here
-        assert "allocate" in reply["error"], reply["error"]
+    # the catch-all keeps the service alive, but every bad request must be refused up front
+    assert reply["ok"] or not reply["error"].startswith("internal error"), reply["error"]
     producer.test_clock.advance(10**7)
     assert answer(producer, msgpack.packb({"op": "ping", "v": 1}))["ok"]  # still serving
 
@@ -129,11 +126,13 @@ def test_the_service_still_speaks_after_the_fuzzing(producer):
     assert reply["ok"] and reply["utt"] >= 1
 
 
-@pytest.mark.xfail(reason="a phonemes request with dur_ns ~2**63 reaches synthesis, which tries to "
-                          "allocate TiB and ends in the internal-error catch-all; ~1e15 ns would "
-                          "allocate gigabytes for real and get the service OOM-killed. Needs a "
-                          "duration bound in the producer or wire schema (reported)", strict=False)
-def test_a_phone_hours_long_is_refused_up_front(producer):
-    seg = {"phone": "a", "start_ns": 0, "dur_ns": 2**63 - 1}
+@pytest.mark.parametrize("dur_ns", [10**15, 2**63 - 1])   # 11.6 days (gigabytes of frames), ~292 years
+def test_a_phone_hours_long_is_refused_up_front(producer, dur_ns):
+    seg = {"phone": "a", "start_ns": 0, "dur_ns": dur_ns}
     reply = answer(producer, msgpack.packb({"op": "phonemes", "v": 1, "lang": "cs", "segments": [seg]}))
-    assert not reply["ok"] and not reply["error"].startswith("internal error"), reply["error"]
+    assert not reply["ok"] and "at most 600 s can be synthesized at once: split it" in reply["error"], reply
+
+
+def test_unknown_language_reply_is_not_quoted(producer):
+    reply = answer(producer, msgpack.packb({"op": "say", "v": 1, "text": "ahoj", "lang": "de"}))
+    assert not reply["ok"] and not reply["error"].startswith(("'", '"')), reply["error"]
