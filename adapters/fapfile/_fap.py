@@ -310,7 +310,7 @@ def _check_version(header: "_text.Header", path: str) -> None:
 def write_fap(target: "str | os.PathLike[str] | IO[str] | IO[bytes]", fapfile: FapFile) -> None:
     """Write *fapfile* in the strict form every reader takes.
 
-    ``2.1 <name, whitespace replaced by _> <fps> <number of records>``, then per
+    ``2.1 <name, whitespace and control characters replaced by _> <fps> <number of records>``, then per
     record 68 mask flags and ``<frame_no> <values…>`` with FAP 1 as its 4 tokens
     and FAP 2 as its 6, integers only, LF endings.
 
@@ -322,7 +322,7 @@ def write_fap(target: "str | os.PathLike[str] | IO[str] | IO[bytes]", fapfile: F
     """
     if not (math.isfinite(fapfile.fps) and fapfile.fps > 0):
         raise ValueError(f"fps {fapfile.fps!r} must be positive and finite")
-    name = "".join("_" if c.isspace() else c for c in fapfile.name)
+    name = "".join("_" if c.isspace() or not c.isprintable() else c for c in fapfile.name)
     out = [f"{WRITE_VERSION} {name} {_text.format_number(fapfile.fps)} {len(fapfile.records)}\n"
            if name else f"{WRITE_VERSION} {_text.format_number(fapfile.fps)} {len(fapfile.records)}\n"]
     for rec in fapfile.records:

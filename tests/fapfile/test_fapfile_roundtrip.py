@@ -62,7 +62,7 @@ def test_write_then_read_is_exact(f):
     write_fap(buf, f)
     text = buf.getvalue()
     back = _quiet_read(io.StringIO(text))
-    want = FapFile("2.1", "".join("_" if c.isspace() else c for c in f.name), f.fps, f.records,
+    want = FapFile("2.1", "".join("_" if c.isspace() or not c.isprintable() else c for c in f.name), f.fps, f.records,
                    len(f.records))
     assert back == want
     assert "\r" not in text and text.endswith("\n")
