@@ -219,16 +219,6 @@ def _read_mesh(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
 
 # ---------------------------------------------------------------- validation helpers
 
-def _need(obj: Mapping, key: str, where: str, path: Path | None, kind=None):
-    if key not in obj:
-        raise FileFormatError(f"{where}: missing '{key}'", path=str(path) if path else None)
-    val = obj[key]
-    if kind is not None and not isinstance(val, kind):
-        raise FileFormatError(f"{where}.{key}: expected {kind.__name__ if isinstance(kind, type) else kind}, "
-                              f"got {val!r}", path=str(path) if path else None)
-    return val
-
-
 def _vec3(val, where: str, path: Path | None) -> tuple[float, float, float]:
     try:
         arr = np.asarray(val, dtype=float)
@@ -407,68 +397,206 @@ def load_face(path: str | Path | None = None) -> Face:
     folder = manifest_path.parent
     if not manifest_path.is_file():
         raise FileFormatError("face manifest not found (a face folder holds face.json)", path=str(manifest_path))
-    try:
-        man = json.loads(manifest_path.read_text())
-    except json.JSONDecodeError as e:
-        raise FileFormatError(f"not JSON: {e.msg}", path=str(manifest_path), line=e.lineno) from e
     mp = manifest_path
+    try:
+        text = manifest_path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise FileFormatError(f"not UTF-8 text (byte {e.start}: {e.reason})", path=str(mp)) from e
+    except OSError as e:
+        raise FileFormatError(f"cannot read: {e.strerror or e}", path=str(mp)) from e
+    try:
+        man = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise FileFormatError(f"not JSON: {e.msg}", path=str(mp), line=e.lineno) from e
+    except RecursionError as e:
+        raise FileFormatError("not JSON this reader accepts: nested too deeply", path=str(mp)) from e
+    except ValueError as e:  # e.g. an integer literal longer than Python's digit limit
+        raise FileFormatError(f"not JSON this reader accepts: {_one_line(e)}", path=str(mp)) from e
     if not isinstance(man, dict) or man.get("format") != FORMAT:
         raise FileFormatError(f"'format' must be {FORMAT!r}", path=str(mp))
     if man.get("version") != VERSION:
-        raise FileFormatError(f"unsupported version {man.get('version')!r} (this reader knows {VERSION})",
+        raise FileFormatError(f"unsupported version {_show(man.get('version'))} (this reader knows {VERSION})",
                               path=str(mp))
-    mesh_specs = _need(man, "meshes", "face", mp, dict)
+    chk = _Checker(mp)
+    name = chk.opt(man, "name", "face", str, folder.name)
+    mesh_specs = chk.need(man, "meshes", "face", dict)
     meshes, roles, mesh_material, colors = {}, {}, {}, {}
-    for name, spec in mesh_specs.items():
-        f = _need(spec, "file", f"meshes.{name}", mp, str)
-        V, F, C = _read_mesh(folder / f)
-        meshes[name] = (V, F)
-        roles[name] = spec.get("role", "other")
+    for mname, spec in mesh_specs.items():
+        where = f"meshes.{_key(mname)}"
+        spec = chk.section(spec, where, dict)
+        f = chk.need(spec, "file", where, str)
+        roles[mname] = chk.opt(spec, "role", where, str, "other")
         if "material" in spec:
-            mesh_material[name] = spec["material"]
-        if C is not None:
-            colors[name] = C
-    materials = {}
-    for mname, spec in man.get("materials", {}).items():
+            mesh_material[mname] = chk.need(spec, "material", where, str)
         try:
-            materials[mname] = Material(color=tuple(float(c) for c in spec.get("color", (0.9, 0.75, 0.65, 1.0))),
-                                        vertex_colors=bool(spec.get("vertex_colors", False)),
-                                        roughness=float(spec.get("roughness", 0.6)),
-                                        metallic=float(spec.get("metallic", 0.0)),
-                                        double_sided=bool(spec.get("double_sided", False)))
-        except (TypeError, ValueError) as e:
-            raise FileFormatError(f"materials.{mname}: {e}", path=str(mp)) from e
+            V, F, C = _read_mesh(folder / f)
+        except FileFormatError as e:
+            raise FileFormatError(f"{where}.file {f!r}: {e.reason}", path=str(mp)) from e
+        except (OSError, ValueError) as e:
+            raise FileFormatError(f"{where}.file {f!r}: cannot read mesh: {_one_line(e)}", path=str(mp)) from e
+        meshes[mname] = (V, F)
+        if C is not None:
+            colors[mname] = C
+    materials = {}
+    for mname, spec in chk.opt(man, "materials", "face", dict, {}).items():
+        where = f"materials.{_key(mname)}"
+        spec = chk.section(spec, where, dict)
+        color = chk.opt(spec, "color", where, list, [0.9, 0.75, 0.65, 1.0])
+        if len(color) != 4 or not all(_is_number(c) for c in color):
+            raise FileFormatError(f"{where}.color: expected [r, g, b, a], got {_show(color)}", path=str(mp))
+        materials[mname] = Material(color=tuple(float(c) for c in color),
+                                    vertex_colors=chk.opt(spec, "vertex_colors", where, bool, False),
+                                    roughness=chk.number(spec, "roughness", where, 0.6),
+                                    metallic=chk.number(spec, "metallic", where, 0.0),
+                                    double_sided=chk.opt(spec, "double_sided", where, bool, False))
     for mesh, mat in mesh_material.items():
         if mat not in materials:
-            raise FileFormatError(f"meshes.{mesh}: material {mat!r} is not defined in 'materials'", path=str(mp))
-    fp_refs = {}
-    for fp_id, spec in _need(man, "feature_points", "face", mp, dict).items():
+            raise FileFormatError(f"meshes.{_key(mesh)}: material {mat!r} is not defined in 'materials'",
+                                  path=str(mp))
+    fp_refs: dict[str, tuple] = {}
+    for fp_id, spec in chk.need(man, "feature_points", "face", dict).items():
+        where = f"feature_points.{_key(fp_id)}"
+        spec = chk.section(spec, where, dict)
         if "position" in spec:
-            fp_refs[fp_id] = (None, spec["position"])
+            fp_refs[fp_id] = (None, _vec3(spec["position"], f"{where}.position", mp))
         else:
-            fp_refs[fp_id] = (_need(spec, "mesh", f"feature_points.{fp_id}", mp, str),
-                              _need(spec, "vertex", f"feature_points.{fp_id}", mp))
+            mesh = chk.need(spec, "mesh", where, str)
+            vertex = chk.need(spec, "vertex", where)
+            if _is_int(vertex):
+                pass
+            elif isinstance(vertex, list) and vertex and all(_is_int(v) for v in vertex):
+                vertex = list(vertex)
+            else:
+                raise FileFormatError(f"{where}.vertex: expected a vertex index or a non-empty list of "
+                                      f"them, got {_show(vertex)}", path=str(mp))
+            fp_refs[fp_id] = (mesh, vertex)
     extra = {}
-    for ename, spec in man.get("extra_points", {}).items():
-        extra[ename] = (_need(spec, "mesh", f"extra_points.{ename}", mp, str),
-                        _need(spec, "vertex", f"extra_points.{ename}", mp, int), spec.get("follow", {}))
+    for ename, spec in chk.opt(man, "extra_points", "face", dict, {}).items():
+        where = f"extra_points.{_key(ename)}"
+        spec = chk.section(spec, where, dict)
+        mesh = chk.need(spec, "mesh", where, str)
+        vertex = chk.need(spec, "vertex", where, int)
+        follow = chk.opt(spec, "follow", where, dict, {})
+        for f_id, w in follow.items():
+            if not _is_number(w):
+                raise FileFormatError(f"{where}.follow.{_key(f_id)}: expected a finite number, got {_show(w)}",
+                                      path=str(mp))
+        extra[ename] = (mesh, vertex, follow)
     curves = []
-    for i, spec in enumerate(man.get("curves", [])):
+    for i, spec in enumerate(chk.opt(man, "curves", "face", list, [])):
         where = f"curves[{i}]"
-        try:
-            curves.append(Curve(name=_need(spec, "name", where, mp, str),
-                                mesh=_need(spec, "mesh", where, mp, str),
-                                points=tuple(_need(spec, "points", where, mp, list)),
-                                closed=bool(spec.get("closed", False)),
-                                samples=int(spec.get("samples", 64)), radius=float(_need(spec, "radius", where, mp)),
-                                weight=spec.get("weight", "cos"), c1=float(spec.get("c1", 6.0)),
-                                c2=float(spec.get("c2", 3.0))))
-        except (TypeError, ValueError) as e:
-            raise FileFormatError(f"{where}: {e}", path=str(mp)) from e
-    jaw = _need(man, "jaw", "face", mp, dict)
-    head = man.get("head", {})
-    return face_from_arrays(name=man.get("name", folder.name), meshes=meshes, roles=roles, fp_refs=fp_refs,
-                            curves=curves, jaw=jaw, head_pivot=head.get("pivot", jaw.get("pivot")),
-                            eyes=man.get("eyes"), extra_points=extra, materials=materials,
+        spec = chk.section(spec, where, dict)
+        points = chk.need(spec, "points", where, list)
+        if not all(isinstance(p, str) for p in points):
+            raise FileFormatError(f"{where}.points: expected a list of FP ids, got {_show(points)}",
+                                  path=str(mp))
+        curves.append(Curve(name=chk.need(spec, "name", where, str),
+                            mesh=chk.need(spec, "mesh", where, str),
+                            points=tuple(points),
+                            closed=chk.opt(spec, "closed", where, bool, False),
+                            samples=chk.opt(spec, "samples", where, int, 64),
+                            radius=chk.number(spec, "radius", where),
+                            weight=chk.opt(spec, "weight", where, str, "cos"),
+                            c1=chk.number(spec, "c1", where, 6.0),
+                            c2=chk.number(spec, "c2", where, 3.0)))
+    jaw = dict(chk.need(man, "jaw", "face", dict))
+    for key in ("rigid", "jaw_points", "fixed_points"):
+        if key in jaw:
+            lst = chk.need(jaw, key, "jaw", list)
+            if not all(isinstance(x, str) for x in lst):
+                what = "mesh names" if key == "rigid" else "FP ids"
+                raise FileFormatError(f"jaw.{key}: expected a list of {what}, got {_show(lst)}", path=str(mp))
+    if "skin" in jaw:
+        chk.need(jaw, "skin", "jaw", str)
+    if "lower_lip_share" in jaw:
+        jaw["lower_lip_share"] = chk.number(jaw, "lower_lip_share", "jaw")
+    if jaw.get("radius") is not None:
+        jaw["radius"] = chk.number(jaw, "radius", "jaw")
+    head = chk.opt(man, "head", "face", dict, {})
+    head_pivot = head["pivot"] if "pivot" in head else jaw.get("pivot")
+    eyes = chk.opt(man, "eyes", "face", dict, None) if man.get("eyes") is not None else None
+    if eyes is not None:
+        eyes = dict(eyes)
+        for side, e in eyes.items():
+            where = f"eyes.{_key(side)}"
+            e = dict(chk.section(e, where, dict))
+            chk.need(e, "mesh", where, str)
+            e["center"] = _vec3(chk.need(e, "center", where), f"{where}.center", mp)
+            for key in ("radius", "pupil_angle", "iris_angle"):
+                if key in e:
+                    e[key] = chk.number(e, key, where)
+            eyes[side] = e
+    return face_from_arrays(name=name, meshes=meshes, roles=roles, fp_refs=fp_refs,
+                            curves=curves, jaw=jaw, head_pivot=head_pivot,
+                            eyes=eyes, extra_points=extra, materials=materials,
                             mesh_material=mesh_material, colors=colors, path=manifest_path,
                             source=str(mp))
+
+
+_PLAIN_KEY = re.compile(r"^[\w.\-]+$")
+
+
+def _key(k: str) -> str:
+    """A manifest key as it goes into a message: plain keys as they are, others quoted."""
+    return k if _PLAIN_KEY.match(k) else repr(k)
+
+
+def _show(val: Any, limit: int = 60) -> str:
+    r = repr(val)
+    return r if len(r) <= limit else r[:limit - 3] + "..."
+
+
+def _one_line(e: BaseException) -> str:
+    return " ".join(str(e).split()) or type(e).__name__
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+def _is_number(v: Any) -> bool:
+    """A JSON number (not a bool) that is finite as a float."""
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return False
+    try:
+        return bool(np.isfinite(float(v)))
+    except OverflowError:
+        return False
+
+
+_KIND_NAMES = {dict: "an object", list: "a list", str: "a string", int: "an integer", bool: "true or false"}
+
+
+class _Checker:
+    """Type checks of manifest fields; every failure is a FileFormatError naming the manifest."""
+
+    def __init__(self, path: Path):
+        self.path = str(path)
+
+    def _fail(self, where: str, kind: type, val: Any):
+        raise FileFormatError(f"{where}: expected {_KIND_NAMES.get(kind, kind.__name__)}, got {_show(val)}",
+                              path=self.path)
+
+    def section(self, val: Any, where: str, kind: type):
+        if not isinstance(val, kind) or (kind is int and isinstance(val, bool)):
+            self._fail(where, kind, val)
+        return val
+
+    def need(self, obj: Mapping, key: str, where: str, kind: type | None = None):
+        if key not in obj:
+            raise FileFormatError(f"{where}: missing '{key}'", path=self.path)
+        val = obj[key]
+        if kind is not None:
+            self.section(val, f"{where}.{key}", kind)
+        return val
+
+    def opt(self, obj: Mapping, key: str, where: str, kind: type, default: Any):
+        return self.need(obj, key, where, kind) if key in obj else default
+
+    def number(self, obj: Mapping, key: str, where: str, default: float | None = None) -> float:
+        if key not in obj and default is not None:
+            return float(default)
+        val = self.need(obj, key, where)
+        if not _is_number(val):
+            raise FileFormatError(f"{where}.{key}: expected a finite number, got {_show(val)}", path=self.path)
+        return float(val)

@@ -1,10 +1,8 @@
 """Fuzz the spline-rig face manifest reader (``renderers.spline_rig.face.load_face``) on
 mutations of the default face's ``face.json`` (its meshes beside it, unchanged).
 
-Only ``FileFormatError`` naming the manifest may come out. renderers/spline_rig/
-belongs to another round-2 helper: the crashes this test finds are reported
-to it (not fixed here), so the fuzz test is marked xfail until they are fixed;
-the seed test must pass.
+Only ``FileFormatError`` naming the manifest may come out (load_face type-checks
+every manifest section before use).
 """
 from __future__ import annotations
 
@@ -33,15 +31,12 @@ def test_seed_reads(folder):
     assert isinstance(check(load_face, folder / "face.json", SEED), Face)
 
 
-@pytest.mark.xfail(reason="load_face lets TypeError/AttributeError/RecursionError/UnicodeDecodeError "
-                          "out on malformed manifests; reported to the spline_rig owner", strict=False)
 @settings(max_examples=examples(60))
 @given(data=st.data())
 def test_fuzzed_manifests_give_file_format_errors(folder, data):
     check(load_face, folder / "face.json", data.draw(file_input(SEED, tree=json.loads(SEED))))
 
 
-@pytest.mark.xfail(reason="see above", strict=False)
 @pytest.mark.parametrize("blob", [deep_json(100_000, "{"), b"\xff\xfe\x00"])
 def test_edge_bytes(folder, blob):
     check(load_face, folder / "face.json", blob)
