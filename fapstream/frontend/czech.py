@@ -36,6 +36,8 @@ import re
 from dataclasses import dataclass
 from typing import Iterable, Mapping, Sequence
 
+from ._rules import first_match
+
 __all__ = ["WORD_RULES", "HARD_DTN_PATTERNS", "GLOTTAL_PREFIXES", "CONSONANT_PREFIXES",
            "NO_GLOTTAL_PREFIX_STEMS",
            "PREPOSITIONS", "VOWEL_LETTERS", "LETTERS", "word_phones", "phrase_phones",
@@ -221,18 +223,11 @@ def _letters_to_phones(word: str) -> list[str]:
                 out.append("e")
                 i += 1
             continue
-        for letters, phones, left, right, _rule in _COMPILED:
-            if not word.startswith(letters, i):
-                continue
-            if left is not None and not left.search(word[:i]):
-                continue
-            if right is not None and not right.match(word[i + len(letters):]):
-                continue
-            out.extend(phones)
-            i += len(letters)
-            break
-        else:
+        found = first_match(_COMPILED, word, i)
+        if found is None:
             raise ValueError(f"no Czech rule reads {word[i]!r} in {word!r}")
+        out.extend(found[0])
+        i += found[1]
     return out
 
 

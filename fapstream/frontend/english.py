@@ -19,6 +19,8 @@ import re
 import threading
 from typing import Iterable
 
+from ._rules import first_match
+
 __all__ = ["LTS_RULES", "word_phones", "lts", "phrase_phones", "in_dictionary"]
 
 _V = "[aeiouy]"
@@ -94,18 +96,11 @@ def lts(word: str) -> list[str]:
     out: list[str] = []
     i = 0
     while i < len(word):
-        for letters, phones, left, right in _COMPILED:
-            if not word.startswith(letters, i):
-                continue
-            if left is not None and not left.search(word[:i]):
-                continue
-            if right is not None and not right.match(word[i + len(letters):]):
-                continue
-            out.extend(phones)
-            i += len(letters)
-            break
-        else:
+        found = first_match(_COMPILED, word, i)
+        if found is None:
             raise ValueError(f"no English rule reads {word[i]!r} in {word!r}")
+        out.extend(found[0])
+        i += found[1]
     return out
 
 
