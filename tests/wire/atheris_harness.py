@@ -18,30 +18,13 @@ import msgspec  # noqa: F401  (imported first: instrumenting numpy/msgspec costs
 import numpy  # noqa: F401
 
 with atheris.instrument_imports():
-    from fapstream import wire
-    from fapstream.errors import DecodeError
+    from fapstream import wire  # noqa: F401  (instrumented; decode_all uses it)
 
-DECODERS = [wire.FRAME_DECODER, wire.EVENT_DECODER, wire.AUDIO_DECODER, wire.DATA_DECODER,
-            wire.REQUEST_DECODER]
-ENCODER = wire.Encoder()
+from decode_all import check  # noqa: E402  (after the instrumented imports above)
 
 
 def one_input(data: bytes) -> None:
-    for decoder in DECODERS:
-        try:
-            msg = decoder.decode(data)
-        except DecodeError:
-            continue
-        assert decoder.decode(ENCODER.encode(msg)) == msg
-    for op in wire.REPLY_TYPES:
-        try:
-            wire.decode_reply(op, data)
-        except DecodeError:
-            pass
-    try:
-        wire.split_topic(data)
-    except DecodeError:
-        pass
+    check(data)
 
 
 if __name__ == "__main__":

@@ -25,36 +25,10 @@ from fapstream import jsonl, wire
 from fapstream.errors import DecodeError
 
 from . import schemacheck
+from .decode_all import check
 
 VECTORS = sorted((schemacheck.SCHEMAS / "vectors").glob("*.msgpack"))
 SEEDS = [p.read_bytes() for p in VECTORS if p.stat().st_size < 4096]
-DECODERS = [wire.FRAME_DECODER, wire.EVENT_DECODER, wire.AUDIO_DECODER, wire.DATA_DECODER,
-            wire.REQUEST_DECODER]
-ENCODER = wire.Encoder()
-
-
-def check(data: bytes) -> int:
-    """Decode *data* every way; return how many decoders accepted it."""
-    accepted = 0
-    for decoder in DECODERS:
-        try:
-            msg = decoder.decode(data)
-        except DecodeError:
-            continue
-        accepted += 1
-        assert decoder.decode(ENCODER.encode(msg)) == msg
-    for op in wire.REPLY_TYPES:
-        try:
-            wire.decode_reply(op, data)
-        except DecodeError:
-            pass
-    try:
-        wire.split_topic(data)
-    except DecodeError:
-        pass
-    return accepted
-
-
 @settings(max_examples=600)
 @given(st.binary(max_size=512))
 def test_arbitrary_bytes(data):
