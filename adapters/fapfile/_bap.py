@@ -46,7 +46,7 @@ class BapRecord:
 
 
 @dataclass(eq=False)
-class BapFile:
+class BapFile(_text.RecordFile):
     """A whole ``.bap`` file: ``version`` ("3.1"/"3.2"), ``name``, ``fps``, ``records``,
     ``header_frames``, and ``n_baps`` (186 or 296)."""
 
@@ -59,17 +59,6 @@ class BapFile:
     @property
     def n_baps(self) -> int:
         return BAP_COUNTS[self.version]
-
-    @property
-    def duration_s(self) -> float:
-        return len(self.records) / self.fps
-
-    def driven(self) -> tuple[int, ...]:
-        """Sorted union of the BAP numbers masked in any record."""
-        if not self.records:
-            return ()
-        union = np.logical_or.reduce([r.mask for r in self.records])
-        return tuple(int(i) + 1 for i in np.flatnonzero(union))
 
     def __repr__(self) -> str:
         return (f"BapFile(version={self.version!r}, name={self.name!r}, fps={self.fps:g}, "

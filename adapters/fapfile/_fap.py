@@ -120,7 +120,7 @@ class FapRecord:
 
 
 @dataclass(eq=False)
-class FapFile:
+class FapFile(_text.RecordFile):
     """A whole ``.fap`` file.
 
     Attributes
@@ -137,18 +137,6 @@ class FapFile:
     fps: float
     records: list[FapRecord] = field(default_factory=list)
     header_frames: int = 0
-
-    @property
-    def duration_s(self) -> float:
-        """Number of records / fps, in seconds."""
-        return len(self.records) / self.fps
-
-    def driven(self) -> tuple[int, ...]:
-        """Sorted union of the FAP numbers masked in any record."""
-        if not self.records:
-            return ()
-        union = np.logical_or.reduce([r.mask for r in self.records])
-        return tuple(int(i) + 1 for i in np.flatnonzero(union))
 
     def to_messages(self, stream: str = "default", utt: int = 0, start_pts_ns: int = 0,
                     session: int = 0, *, seq0: int = 0, lang: str = "und",

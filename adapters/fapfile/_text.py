@@ -298,3 +298,22 @@ def open_for_write(target: "str | os.PathLike[str] | IO[str] | IO[bytes]"):
     if isinstance(target, (io.RawIOBase, io.BufferedIOBase)) or "b" in str(getattr(target, "mode", "")):
         return (lambda s: target.write(s.encode("utf-8"))), (lambda: None)
     return target.write, (lambda: None)
+
+
+class RecordFile:
+    """What .fap and .bap files share: ``records`` (each with a boolean ``mask``) at ``fps``."""
+
+    records: list
+    fps: float
+
+    @property
+    def duration_s(self) -> float:
+        """Number of records / fps, in seconds."""
+        return len(self.records) / self.fps
+
+    def driven(self) -> tuple[int, ...]:
+        """Sorted union of the parameter numbers (FAPs or BAPs, 1-based) masked in any record."""
+        if not self.records:
+            return ()
+        union = np.logical_or.reduce([r.mask for r in self.records])
+        return tuple(int(i) + 1 for i in np.flatnonzero(union))
