@@ -38,6 +38,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from ..artic import ARTIC_PARAMS
+from .._files import load_json_file
 from ..errors import ConfigError, FileFormatError
 from ..phones import inventory
 from ..utterance import Utterance
@@ -332,16 +333,7 @@ def _check(cond: bool, path: Path, msg: str) -> None:
 def load(path: "str | os.PathLike") -> Model:
     """Read a ``model.json`` (``FileFormatError`` naming the field on any problem)."""
     path = Path(path)
-    try:
-        d = json.loads(path.read_text(encoding="utf-8"))
-    except OSError as e:
-        raise FileFormatError(f"cannot read: {e.strerror or e}", path=str(path)) from e
-    except UnicodeDecodeError as e:
-        raise FileFormatError(f"not UTF-8 text (byte {e.start})", path=str(path)) from None
-    except json.JSONDecodeError as e:
-        raise FileFormatError(f"not JSON: {e.msg}", path=str(path), line=e.lineno) from e
-    except RecursionError:
-        raise FileFormatError("not JSON: nested too deeply", path=str(path)) from None
+    d = load_json_file(path)
     _check(isinstance(d, dict), path, "top level must be an object")
     _check(d.get("format") == FORMAT, path, f"format: expected {FORMAT!r}, got {d.get('format')!r}")
     _check(d.get("version") == VERSION, path, f"version: expected {VERSION}, got {d.get('version')!r}")

@@ -33,7 +33,6 @@ Next: ``fapstream.renderers.cartoon2d.face`` (mesh, pose offset, warp).
 """
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -41,6 +40,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from fapstream._files import load_json_file
 from fapstream.errors import FileFormatError
 
 __all__ = ["FORMAT", "VERSION", "Annotation", "load_annotation", "parse_annotation",
@@ -159,18 +159,7 @@ def load_annotation(path: str | Path) -> Annotation:
         naming the file and the field (``mouth.inner_lower[2]``) with the rule broken.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise FileFormatError(f"cannot read annotation: {e.strerror or e}", path=str(path)) from e
-    except UnicodeDecodeError as e:
-        raise FileFormatError(f"not UTF-8 text (byte {e.start})", path=str(path)) from None
-    try:
-        obj = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise FileFormatError(f"not JSON: {e.msg}", path=str(path), line=e.lineno) from e
-    except RecursionError:
-        raise FileFormatError("not JSON: nested too deeply", path=str(path)) from None
+    obj = load_json_file(path)
     ann = parse_annotation(obj, path=str(path))
     ann.path = path
     return ann

@@ -42,6 +42,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from fapstream._files import load_json_file
 from fapstream.errors import ConfigError, FileFormatError
 from fapstream.fap import FAPS, FEATURE_POINTS, compute_fapu
 
@@ -398,20 +399,7 @@ def load_face(path: str | Path | None = None) -> Face:
     if not manifest_path.is_file():
         raise FileFormatError("face manifest not found (a face folder holds face.json)", path=str(manifest_path))
     mp = manifest_path
-    try:
-        text = manifest_path.read_bytes().decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise FileFormatError(f"not UTF-8 text (byte {e.start}: {e.reason})", path=str(mp)) from e
-    except OSError as e:
-        raise FileFormatError(f"cannot read: {e.strerror or e}", path=str(mp)) from e
-    try:
-        man = json.loads(text)
-    except json.JSONDecodeError as e:
-        raise FileFormatError(f"not JSON: {e.msg}", path=str(mp), line=e.lineno) from e
-    except RecursionError as e:
-        raise FileFormatError("not JSON this reader accepts: nested too deeply", path=str(mp)) from e
-    except ValueError as e:  # e.g. an integer literal longer than Python's digit limit
-        raise FileFormatError(f"not JSON this reader accepts: {_one_line(e)}", path=str(mp)) from e
+    man = load_json_file(manifest_path)
     if not isinstance(man, dict) or man.get("format") != FORMAT:
         raise FileFormatError(f"'format' must be {FORMAT!r}", path=str(mp))
     if man.get("version") != VERSION:
