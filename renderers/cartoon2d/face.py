@@ -121,6 +121,12 @@ _EPS_PX = 1e-4  # a vertex that moved less than this counts as static
 # this many pixels wide (bilinear inside a tile): away from the lips and lids the map
 # is a similarity faded to the identity, smooth at this scale (tests/cartoon measure it).
 TURN_TILE_PX = 8
+# A block of tiles goes to Pillow as one box when its inner corners are this close to
+# the bilinear map of its own corners; a tile of speech-moved triangles is warped
+# exactly when its bilinear map is this far off the exact map (pixels).
+_MERGE_TOL_PX = 0.1
+_EXACT_TOL_PX = 0.1
+_MERGE_LEVELS = ((4, 4), (2, 2), (1, 4), (1, 2))  # blocks tried (rows, columns of tiles)
 
 
 @dataclass(frozen=True)
@@ -956,10 +962,22 @@ class CartoonFace:
         exactly at the corners of ``TURN_TILE_PX`` tiles and Pillow's MESH transform (C)
         resamples the picture through it, bilinear inside each tile. Away from the mouth
         and the eyes the map is one similarity (head) faded smoothly to the identity (the
-        picture's edge), so the tile corners carry it to well under a pixel; the triangles
-        that speech moves (lips, jaw, lids: small, curved) are then warped exactly on top,
-        as in a speech frame, the mouth hole drawn as cavity. ``render(..., static_eps_px=-1)``
-        keeps the exact warp of every triangle; ``tests/cartoon`` compares the two."""
+        picture's edge), so the tile corners carry it to well under a pixel.
+
+        Two savings on top (issue 18, measured in ``docs/performance.md``):
+
+        * blocks of 2x2 to 8x8 tiles whose inner corners lie within ``_MERGE_TOL_PX`` of
+          the bilinear map of the block's own corners (where the map is one similarity,
+          the whole face) go to Pillow as one box: same pixels to that tolerance, a
+          fraction of the per-box calls;
+        * of the triangles that speech moved (lips, jaw, lids), only the pixels in tiles
+          where the tiles' bilinear map is off the exact map by more than
+          ``_EXACT_TOL_PX`` (checked at each tile's centre and edge midpoints), or that
+          a mouth-hole triangle reaches, are warped exactly on top, the mouth hole drawn
+          as cavity. Inside one big jaw triangle the map is affine and the tile is exact.
+
+        ``render(..., static_eps_px=-1)`` keeps the exact warp of every triangle;
+        ``tests/renderers/cartoon2d/test_head_turn.py`` compares the two."""
         from PIL import Image
 
         h, w = self.shape
@@ -970,53 +988,94 @@ class CartoonFace:
         A = self._A
         A[:] = self._A_identity
         A[ok] = np.linalg.solve(Qh[ok], self.vertices[T][ok])  # [x y 1] @ A = source
-        # tile corners: Pillow's pixel centres sit at +0.5, ours at integers
         g = TURN_TILE_PX
         xn = np.minimum(np.arange(-(-w // g) + 1) * g, w).astype(np.float64)
         yn = np.minimum(np.arange(-(-h // g) + 1) * g, h).astype(np.float64)
         nx, ny = len(xn), len(yn)
-        lab = np.full(nx * ny, -1, dtype=np.int32)
-        rasterize((Q + 0.5) / g, np.arange(len(T), dtype=np.int32), (ny, nx), lab)
-        X = np.tile(xn - 0.5, ny)
-        Y = np.repeat(yn - 0.5, nx)
+        ids = np.arange(len(T), dtype=np.int32)
+
+        # the exact map on a lattice at half the tile size: the tile corners (even, even),
+        # centres (odd, odd), horizontal-edge (even, odd) and vertical-edge midpoints (odd, even)
+        nty, ntx = ny - 1, nx - 1
+        xh = np.empty(2 * nx - 1)
+        xh[0::2], xh[1::2] = xn, (xn[:-1] + xn[1:]) / 2
+        yh = np.empty(2 * ny - 1)
+        yh[0::2], yh[1::2] = yn, (yn[:-1] + yn[1:]) / 2
+        lab = np.full(len(xh) * len(yh), -1, dtype=np.int32)
+        rasterize((Q + 0.5) / (g / 2), ids, (len(yh), len(xh)), lab)
+        X, Y = np.tile(xh - 0.5, len(yh)), np.repeat(yh - 0.5, len(xh))
         t = np.maximum(lab, 0)
-        inside = lab >= 0  # corners off the mesh (outside the picture) stay put
-        sx = np.where(inside, X * A[t, 0, 0] + Y * A[t, 1, 0] + A[t, 2, 0], X) + 0.5
-        sy = np.where(inside, X * A[t, 0, 1] + Y * A[t, 1, 1] + A[t, 2, 1], Y) + 0.5
-        SX, SY = sx.reshape(ny, nx), sy.reshape(ny, nx)
-        quads = np.stack([SX[:-1, :-1], SY[:-1, :-1], SX[1:, :-1], SY[1:, :-1],   # UL, LL
-                          SX[1:, 1:], SY[1:, 1:], SX[:-1, 1:], SY[:-1, 1:]], -1)  # LR, UR
-        boxes = np.stack(np.broadcast_arrays(xn[None, :-1], yn[:-1, None], xn[None, 1:], yn[1:, None]), -1)
+        inside = lab >= 0  # off the mesh (outside the picture) a point stays put
+        MX = np.where(inside, X * A[t, 0, 0] + Y * A[t, 1, 0] + A[t, 2, 0], X).reshape(len(yh), len(xh))
+        MY = np.where(inside, X * A[t, 0, 1] + Y * A[t, 1, 1] + A[t, 2, 1], Y).reshape(len(yh), len(xh))
+        SX, SY = MX[0::2, 0::2], MY[0::2, 0::2]
         pil = self._pil_image
         if pil is None:
             pil = self._pil_image = Image.fromarray(self.image)
         # tiles whose four corners stay put are the picture itself: copied, not resampled
-        q = quads.reshape(-1, 8)
-        ident = np.stack([xn[None, :-1] + 0.0 * yn[:-1, None], yn[:-1, None] + 0.0 * xn[None, :-1],
-                          xn[None, :-1] + 0.0 * yn[1:, None], yn[1:, None] + 0.0 * xn[None, :-1],
-                          xn[None, 1:] + 0.0 * yn[1:, None], yn[1:, None] + 0.0 * xn[None, 1:],
-                          xn[None, 1:] + 0.0 * yn[:-1, None], yn[:-1, None] + 0.0 * xn[None, 1:]], -1)
-        moving = np.abs(q - ident.reshape(-1, 8)).max(axis=1) > 1e-6
-        out = np.array(_mesh_transform(pil, boxes.reshape(-1, 4).astype(int)[moving], q[moving], base=pil))
+        still = lambda S, grid: np.abs(S - grid) <= 1e-6  # noqa: E731
+        cs = still(SX, xn[None, :] - 0.5) & still(SY, yn[:, None] - 0.5)
+        moving = ~(cs[:-1, :-1] & cs[1:, :-1] & cs[1:, 1:] & cs[:-1, 1:])
         self.last_cavity = np.zeros(0, dtype=np.int64)
-        mt = np.flatnonzero(tri_speech)
-        if len(mt):
-            # exact warp of the triangles speech moved, where they are now
-            Qm = Q[mt]
-            x0, y0 = (int(max(0, np.floor(Qm[..., k].min()))) for k in (0, 1))
-            x1 = int(min(w - 1, np.ceil(Qm[..., 0].max())))
-            y1 = int(min(h - 1, np.ceil(Qm[..., 1].max())))
-            bw, bh = x1 - x0 + 1, y1 - y0 + 1
-            if bw > 0 and bh > 0:
-                sub = np.full(bw * bh, -1, dtype=np.int32)
-                # hole triangles first (self.triangles is ordered hole-first), lips win
-                rasterize(Qm - np.array([x0, y0]), mt.astype(np.int32), (bh, bw), sub)
-                hit = np.flatnonzero(sub >= 0)
-                px = (hit % bw + x0).astype(np.float32)
-                py = (hit // bw + y0).astype(np.float32)
-                self._sample_into(out, (py.astype(np.int64) * w + px.astype(np.int64)), sub[hit],
-                                  px, py, pos, f)
+        exact = self._turned_exact(Q, np.flatnonzero(tri_speech), MX, MY, (nty, ntx))
+        if exact is not None:
+            # a tile whose every pixel is warped exactly below need not be resampled first
+            per_tile = np.bincount((exact[1] // g) * ntx + exact[0] // g, minlength=nty * ntx)
+            moving &= per_tile.reshape(nty, ntx) < g * g
+        boxes, quads = _merged_tiles(MX, MY, xn, yn, moving)
+        # Pillow's pixel centres sit at +0.5, ours at integers
+        out = np.array(_mesh_transform(pil, boxes, quads + 0.5, base=pil))
+        if exact is not None:
+            xi, yi, t = exact
+            self._sample_into(out, yi * w + xi, t, xi.astype(np.float32), yi.astype(np.float32), pos, f)
         return out
+
+    def _turned_exact(self, Q: np.ndarray, mt: np.ndarray, MX: np.ndarray, MY: np.ndarray,
+                      tiles: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The pixels (x, y, triangle) of a turned head to warp exactly: those of the
+        triangles *mt* (moved by speech) in tiles where the tiles' bilinear map is off the
+        exact map (*MX*, *MY* on the half-tile lattice) by more than ``_EXACT_TOL_PX`` at
+        the tile's centre or an edge midpoint, or that a mouth-hole triangle reaches."""
+        if not len(mt):
+            return None
+        h, w = self.shape
+        g = TURN_TILE_PX
+        nty, ntx = tiles
+        SX, SY = MX[0::2, 0::2], MY[0::2, 0::2]
+        cx, cy = MX[1::2, 1::2], MY[1::2, 1::2]
+        hx, hy = MX[0::2, 1::2], MY[0::2, 1::2]
+        vx, vy = MX[1::2, 0::2], MY[1::2, 0::2]
+        err_c = np.maximum(np.abs(cx - (SX[:-1, :-1] + SX[1:, :-1] + SX[1:, 1:] + SX[:-1, 1:]) / 4),
+                           np.abs(cy - (SY[:-1, :-1] + SY[1:, :-1] + SY[1:, 1:] + SY[:-1, 1:]) / 4))
+        err_h = np.maximum(np.abs(hx - (SX[:, :-1] + SX[:, 1:]) / 2), np.abs(hy - (SY[:, :-1] + SY[:, 1:]) / 2))
+        err_v = np.maximum(np.abs(vx - (SX[:-1] + SX[1:]) / 2), np.abs(vy - (SY[:-1] + SY[1:]) / 2))
+        need = np.maximum.reduce([err_c, err_h[:-1], err_h[1:], err_v[:, :-1], err_v[:, 1:]]) > _EXACT_TOL_PX
+        # partial tiles at the right and bottom edges: their midpoints are not on the lattice
+        if w % g:
+            need[:, -1] = True
+        if h % g:
+            need[-1, :] = True
+        # a mouth-hole triangle can be smaller than a tile: every tile its box reaches
+        for tri in Q[self.hole]:
+            j0, i0 = (int(max(0, np.floor(tri[:, k].min()) // g)) for k in (0, 1))
+            j1 = int(min(ntx - 1, np.floor(tri[:, 0].max()) // g))
+            i1 = int(min(nty - 1, np.floor(tri[:, 1].max()) // g))
+            need[i0:i1 + 1, j0:j1 + 1] = True
+        # the triangles speech moved, where they are now, in those tiles
+        Qm = Q[mt]
+        x0, y0 = (int(max(0, np.floor(Qm[..., k].min()))) for k in (0, 1))
+        x1 = int(min(w - 1, np.ceil(Qm[..., 0].max())))
+        y1 = int(min(h - 1, np.ceil(Qm[..., 1].max())))
+        bw, bh = x1 - x0 + 1, y1 - y0 + 1
+        if bw <= 0 or bh <= 0:
+            return None
+        sub = np.full(bw * bh, -1, dtype=np.int32)
+        # hole triangles first (self.triangles is ordered hole-first), lips win
+        rasterize(Qm - np.array([x0, y0]), mt.astype(np.int32), (bh, bw), sub)
+        hit = np.flatnonzero(sub >= 0)
+        xi, yi = hit % bw + x0, hit // bw + y0
+        keep = need[yi // g, xi // g]
+        return xi[keep], yi[keep], sub[hit[keep]]
 
     def _warp_region(self, out: np.ndarray, pos: np.ndarray, tri_moving: np.ndarray,
                      f: np.ndarray) -> None:
@@ -1213,6 +1272,57 @@ class CartoonFace:
         rot = np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], axis=1) + self._pivot + shift
         wgt = self._head_vw if weights is None else weights
         return pos + wgt[:, None] * (rot - pos)
+
+
+def _merged_tiles(MX: np.ndarray, MY: np.ndarray, xn: np.ndarray, yn: np.ndarray,
+                  moving: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Boxes (x0, y0, x1, y1) and source quads (NW, SW, SE, NE) for the moving tiles.
+
+    *MX*, *MY* are the exact map (output -> picture) on the lattice at half the tile
+    size (tile corners at even indices). A block of tiles (``_MERGE_LEVELS``: rows x
+    columns, largest first) becomes one box where the bilinear map of its four corners is within
+    ``_MERGE_TOL_PX`` of the exact map at every lattice point inside it (the tiles'
+    corners, centres and edge midpoints).
+    """
+    SX, SY = MX[0::2, 0::2], MY[0::2, 0::2]
+    nty, ntx = moving.shape
+    free = moving.copy()
+    boxes, quads = [], []
+
+    def emit(iy: np.ndarray, ix: np.ndarray, ry: int, rx: int) -> None:
+        i1, j1 = iy + ry, ix + rx
+        boxes.append(np.stack([xn[ix], yn[iy], xn[j1], yn[i1]], -1))
+        quads.append(np.stack([SX[iy, ix], SY[iy, ix], SX[i1, ix], SY[i1, ix],
+                               SX[i1, j1], SY[i1, j1], SX[iy, j1], SY[iy, j1]], -1))
+
+    for ry, rx in _MERGE_LEVELS:
+        nby, nbx = nty // ry, ntx // rx
+        if nby == 0 or nbx == 0:
+            continue
+        cand = free[:nby * ry, :nbx * rx].reshape(nby, ry, nbx, rx).all(axis=(1, 3))
+        if not cand.any():
+            continue
+        by, bx = np.nonzero(cand)
+        ky, kx = np.arange(2 * ry + 1), np.arange(2 * rx + 1)
+        ri = (2 * ry * by)[:, None, None] + ky[None, :, None]
+        ci = (2 * rx * bx)[:, None, None] + kx[None, None, :]
+        v, u = (ky / (2 * ry))[None, :, None], (kx / (2 * rx))[None, None, :]
+        good = np.ones(len(by), dtype=bool)
+        for M in (MX, MY):
+            G = M[ri, ci]   # (n, 2 ry + 1, 2 rx + 1): every lattice point of each block
+            B = (1 - v) * ((1 - u) * G[:, :1, :1] + u * G[:, :1, -1:]) \
+                + v * ((1 - u) * G[:, -1:, :1] + u * G[:, -1:, -1:])
+            good &= np.abs(G - B).max(axis=(1, 2)) <= _MERGE_TOL_PX
+        by, bx = by[good], bx[good]
+        if len(by):
+            emit(by * ry, bx * rx, ry, rx)
+            taken = np.zeros((nby, nbx), dtype=bool)
+            taken[by, bx] = True
+            free[:nby * ry, :nbx * rx] &= ~np.repeat(np.repeat(taken, ry, axis=0), rx, axis=1)
+    iy, ix = np.nonzero(free)
+    emit(iy, ix, 1, 1)
+    return (np.concatenate(boxes).astype(int) if boxes else np.zeros((0, 4), int),
+            np.concatenate(quads) if quads else np.zeros((0, 8)))
 
 
 def _mesh_transform(pil, boxes: np.ndarray, quads: np.ndarray, *, base=None, public: bool = False):
