@@ -21,48 +21,10 @@ from fapstream.wire import (
     Segment,
     UtteranceMsg,
 )
-from tests.helpers import ManualClock, tone
+from tests.helpers import ManualClock, ProducerRig, tone
 
 
-class Rig:
-    """A producer (no control socket) on a manual clock and a subscriber that collects what it sent."""
-
-    def __init__(self, port: int, fps: float = 25, lead_ns: int = 100_000_000):
-        self.clock = ManualClock()
-        self.p = Producer(f"tcp://127.0.0.1:{port}", None, synthesize=synthesize, clock=self.clock,
-                          sleep=self.clock.sleep, fps=fps, lead_ns=lead_ns, wall_clock=lambda: 42)
-        self.sub = Subscriber(self.p.pub_endpoint, stream="default", clock=self.clock)
-        assert self.p.publisher.wait_for_subscriber(5000)
-        self.log: list[tuple[int, object]] = []   # (clock when sent, message)
-
-    def run_until(self, t_ns: int, jitter_ns: int = 0, rng=None) -> None:
-        """Step the producer, jumping the clock to each due time (+ a late wake-up of up to jitter)."""
-        while True:
-            due = self.p.step()
-            self._collect()
-            nxt = max(due, self.clock.now_ns + 1)
-            if rng is not None and jitter_ns:
-                nxt += int(rng.integers(0, jitter_ns))
-            if nxt > t_ns:
-                self.clock.now_ns = t_ns
-                self.p.step()
-                self._collect()
-                return
-            self.clock.now_ns = nxt
-
-    def _collect(self) -> None:
-        # the subscriber sees messages with ~no delay; stamp them with the producer's clock
-        while (m := self.sub.recv(timeout_ms=5 if self.p.publisher.sent > len(self.log) else 0)) is not None:
-            self.log.append((self.clock.now_ns, m))
-            if self.p.publisher.sent <= len(self.log):
-                break
-
-    def messages(self, kind=None):
-        return [m for _, m in self.log if kind is None or isinstance(m, kind)]
-
-    def close(self):
-        self.sub.close()
-        self.p.close()
+Rig = ProducerRig
 
 
 @pytest.fixture

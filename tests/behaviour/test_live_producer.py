@@ -7,9 +7,7 @@ import numpy as np
 import pytest
 
 from fapstream.behaviour.bml import BML_NS
-from fapstream.producer import Producer
-from fapstream.synth import synthesize
-from fapstream.transport import Subscriber
+from tests.helpers import ProducerRig
 from fapstream.wire import (REQUEST_DECODER, Behave, BehaveSpeech, BmlReq, Encoder, End, ErrorReply, Feedback,
                             Frame, Hello, OkBehave, SpeechPart, decode_reply)
 
@@ -19,55 +17,19 @@ NOD = (f'<bml xmlns="{BML_NS}" id="bml1"><speech id="s1"><text>Dobrý den, vít�
        'end="nod1:end"/></bml>')
 
 
-class Clock:
-    def __init__(self) -> None:
-        self.now_ns = 1_000_000_000
+class Rig(ProducerRig):
+    """The shared rig with this file's producer settings (seed 3) and a request helper."""
 
-    def __call__(self) -> int:
-        return self.now_ns
-
-    def sleep(self, s: float) -> None:
-        self.now_ns += max(1, int(round(s * 1e9)))
-
-
-class Rig:
     def __init__(self, port: int, *, idle: bool, fps: float = 25):
-        self.clock = Clock()
-        self.p = Producer(f"tcp://127.0.0.1:{port}", None, synthesize=synthesize, clock=self.clock,
-                          sleep=self.clock.sleep, fps=fps, wall_clock=lambda: 42, idle=idle, seed=3)
-        self.sub = Subscriber(self.p.pub_endpoint, stream="default", clock=self.clock)
-        assert self.p.publisher.wait_for_subscriber(5000)
-        self.log: list = []
+        super().__init__(port, fps=fps, idle=idle, seed=3)
         self.enc = Encoder()
 
     def request(self, req):
         data = self.p.handle(self.enc.encode(req))
         return decode_reply(type(req).__struct_config__.tag, data)
 
-    def run_until(self, t_ns: int) -> None:
-        while True:
-            due = self.p.step()
-            self._collect()
-            nxt = max(due, self.clock.now_ns + 1)
-            if nxt > t_ns:
-                self.clock.now_ns = t_ns
-                self.p.step()
-                self._collect()
-                return
-            self.clock.now_ns = nxt
-
-    def _collect(self) -> None:
-        while (m := self.sub.recv(timeout_ms=5 if self.p.publisher.sent > len(self.log) else 0)) is not None:
-            self.log.append(m)
-            if self.p.publisher.sent <= len(self.log):
-                break
-
     def of(self, kind):
-        return [m for m in self.log if isinstance(m, kind)]
-
-    def close(self) -> None:
-        self.sub.close()
-        self.p.close()
+        return self.messages(kind)
 
 
 @pytest.fixture
@@ -94,7 +56,7 @@ def test_bml_op_feedback_in_order_and_on_time(rig):
     assert all(m.pts_ns == reply.start_pts_ns + m.t_ns and m.utt == reply.utt for m in fb)
     # each feedback goes out before any frame later than it (both lead their pts by lead_ns)
     last_frame = -1
-    for m in rig.log:
+    for m in rig.messages():
         if isinstance(m, Frame):
             last_frame = m.pts_ns
         elif isinstance(m, Feedback):
@@ -109,7 +71,7 @@ def test_bml_op_feedback_in_order_and_on_time(rig):
                       if pitch[k] >= pitch[k - 1] and pitch[k] > pitch[k + 1])
     assert abs(first_peak.pts_ns - stroke.pts_ns) <= 40_000_000
     assert max(f.fap_values()[30] for f in frames) > 50
-    assert any(isinstance(m, End) and m.utt == reply.utt for m in rig.log)
+    assert any(isinstance(m, End) and m.utt == reply.utt for m in rig.messages())
 
 
 def test_behave_op_and_a_speechless_merge_over_speech(rig):
