@@ -52,6 +52,7 @@ Next: ``fapstream.renderers.cartoon2d.consumer`` (the stream consumer).
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass
 from types import SimpleNamespace
 from typing import Mapping
@@ -121,12 +122,11 @@ _EPS_PX = 1e-4  # a vertex that moved less than this counts as static
 # this many pixels wide (bilinear inside a tile): away from the lips and lids the map
 # is a similarity faded to the identity, smooth at this scale (tests/cartoon measure it).
 TURN_TILE_PX = 8
-# A block of tiles goes to Pillow as one box when its inner corners are this close to
-# the bilinear map of its own corners; a tile of speech-moved triangles is warped
-# exactly when its bilinear map is this far off the exact map (pixels).
-_MERGE_TOL_PX = 0.1
-_EXACT_TOL_PX = 0.1
-_MERGE_LEVELS = ((4, 4), (2, 2), (1, 4), (1, 2))  # blocks tried (rows, columns of tiles)
+# Where the tiles' bilinear map is this far off the exact map at a tile's centre or an
+# edge midpoint (pixels), the tile is resampled as four half-size tiles; farther still,
+# the pixels of the triangles speech moved there are warped exactly (see _render_turned).
+_SUB_TOL_PX = 0.25
+_EXACT_TOL_PX = 0.5
 
 
 @dataclass(frozen=True)
@@ -733,6 +733,7 @@ class CartoonFace:
         self._lab = self._L0.copy()
         self._A = np.zeros((len(self.triangles), 3, 2))
         self._pil_image = None  # the picture as a Pillow image, made by the first head turn
+        self._flat_sat: tuple[np.ndarray, np.ndarray] | None = None  # see _flat_source
         self._A_identity = np.zeros((len(self.triangles), 3, 2))
         self._A_identity[:, 0, 0] = self._A_identity[:, 1, 1] = 1.0
         self._pxf = (np.arange(h * w) % w).astype(np.float32)
@@ -964,17 +965,21 @@ class CartoonFace:
         and the eyes the map is one similarity (head) faded smoothly to the identity (the
         picture's edge), so the tile corners carry it to well under a pixel.
 
-        Two savings on top (issue 18, measured in ``docs/performance.md``):
+        Where the map bends inside a tile (lips, lids, the jaw's edges) the tiles' bilinear
+        map is checked against the exact map at each tile's centre and edge midpoints
+        (issue 18, measured in ``docs/performance.md``):
 
-        * blocks of 2x2 to 8x8 tiles whose inner corners lie within ``_MERGE_TOL_PX`` of
-          the bilinear map of the block's own corners (where the map is one similarity,
-          the whole face) go to Pillow as one box: same pixels to that tolerance, a
-          fraction of the per-box calls;
-        * of the triangles that speech moved (lips, jaw, lids), only the pixels in tiles
-          where the tiles' bilinear map is off the exact map by more than
-          ``_EXACT_TOL_PX`` (checked at each tile's centre and edge midpoints), or that
-          a mouth-hole triangle reaches, are warped exactly on top, the mouth hole drawn
-          as cavity. Inside one big jaw triangle the map is affine and the tile is exact.
+        * off by more than ``_SUB_TOL_PX``: the tile goes to Pillow as four half-size
+          tiles, their corners exact too;
+        * off by more than ``_EXACT_TOL_PX``, or reached by a mouth-hole triangle: the
+          pixels of the triangles speech moved there are warped exactly on top (numpy),
+          the mouth hole drawn as cavity; a tile covered whole is not resampled first.
+
+        Pillow's bilinear costs ~25 ns a pixel, the exact numpy warp ~120: so the exact
+        warp is kept to where it is needed (inside one big jaw triangle the map is affine
+        and a tile is exact). A tile whose source is one flat colour (a cartoon's fills)
+        is filled, not resampled. (Merging tiles into bigger boxes was tried and dropped:
+        the checks cost more than the ~0.4 us per box they saved.)
 
         ``render(..., static_eps_px=-1)`` keeps the exact warp of every triangle;
         ``tests/renderers/cartoon2d/test_head_turn.py`` compares the two."""
@@ -992,76 +997,152 @@ class CartoonFace:
         xn = np.minimum(np.arange(-(-w // g) + 1) * g, w).astype(np.float64)
         yn = np.minimum(np.arange(-(-h // g) + 1) * g, h).astype(np.float64)
         nx, ny = len(xn), len(yn)
-        ids = np.arange(len(T), dtype=np.int32)
-
+        nty, ntx = ny - 1, nx - 1
         # the exact map on a lattice at half the tile size: the tile corners (even, even),
         # centres (odd, odd), horizontal-edge (even, odd) and vertical-edge midpoints (odd, even)
-        nty, ntx = ny - 1, nx - 1
         xh = np.empty(2 * nx - 1)
         xh[0::2], xh[1::2] = xn, (xn[:-1] + xn[1:]) / 2
         yh = np.empty(2 * ny - 1)
         yh[0::2], yh[1::2] = yn, (yn[:-1] + yn[1:]) / 2
         lab = np.full(len(xh) * len(yh), -1, dtype=np.int32)
-        rasterize((Q + 0.5) / (g / 2), ids, (len(yh), len(xh)), lab)
+        rasterize((Q + 0.5) / (g / 2), np.arange(len(T), dtype=np.int32), (len(yh), len(xh)), lab)
         X, Y = np.tile(xh - 0.5, len(yh)), np.repeat(yh - 0.5, len(xh))
         t = np.maximum(lab, 0)
         inside = lab >= 0  # off the mesh (outside the picture) a point stays put
         MX = np.where(inside, X * A[t, 0, 0] + Y * A[t, 1, 0] + A[t, 2, 0], X).reshape(len(yh), len(xh))
         MY = np.where(inside, X * A[t, 0, 1] + Y * A[t, 1, 1] + A[t, 2, 1], Y).reshape(len(yh), len(xh))
         SX, SY = MX[0::2, 0::2], MY[0::2, 0::2]
-        pil = self._pil_image
-        if pil is None:
-            pil = self._pil_image = Image.fromarray(self.image)
         # tiles whose four corners stay put are the picture itself: copied, not resampled
         still = lambda S, grid: np.abs(S - grid) <= 1e-6  # noqa: E731
         cs = still(SX, xn[None, :] - 0.5) & still(SY, yn[:, None] - 0.5)
         moving = ~(cs[:-1, :-1] & cs[1:, :-1] & cs[1:, 1:] & cs[:-1, 1:])
+        # how far the tiles' bilinear map is off the exact one, per tile
+        mid = lambda M, a, b: np.abs(M[a] - (M[b[0]] + M[b[1]]) / 2)  # noqa: E731
+        err = np.zeros((nty, ntx))
+        for M in (MX, MY):
+            S = M[0::2, 0::2]
+            err = np.maximum.reduce([err, np.abs(M[1::2, 1::2] - (S[:-1, :-1] + S[1:, :-1] + S[1:, 1:]
+                                                                  + S[:-1, 1:]) / 4)])
+            eh = mid(M, np.s_[0::2, 1::2], (np.s_[0::2, 0:-1:2], np.s_[0::2, 2::2]))   # (ny, ntx)
+            ev = mid(M, np.s_[1::2, 0::2], (np.s_[0:-1:2, 0::2], np.s_[2::2, 0::2]))   # (nty, nx)
+            err = np.maximum.reduce([err, eh[:-1], eh[1:], ev[:, :-1], ev[:, 1:]])
+        # partial tiles at the right and bottom edges: their midpoints are not on the lattice
+        if w % g:
+            err[:, -1] = np.inf
+        if h % g:
+            err[-1, :] = np.inf
         self.last_cavity = np.zeros(0, dtype=np.int64)
-        exact = self._turned_exact(Q, np.flatnonzero(tri_speech), MX, MY, (nty, ntx))
+        exact = self._turned_exact(Q, np.flatnonzero(tri_speech), err > _EXACT_TOL_PX)
         if exact is not None:
             # a tile whose every pixel is warped exactly below need not be resampled first
             per_tile = np.bincount((exact[1] // g) * ntx + exact[0] // g, minlength=nty * ntx)
             moving &= per_tile.reshape(nty, ntx) < g * g
-        boxes, quads = _merged_tiles(MX, MY, xn, yn, moving)
+        sub = moving & (err > _SUB_TOL_PX) & np.isfinite(err)
+        iy, ix = np.nonzero(moving & ~sub)
+        # source quads (NW, SW, SE, NE) of the whole tiles
+        quads = np.stack([SX[iy, ix], SY[iy, ix], SX[iy + 1, ix], SY[iy + 1, ix], SX[iy + 1, ix + 1],
+                          SY[iy + 1, ix + 1], SX[iy, ix + 1], SY[iy, ix + 1]], -1)
+        # a tile whose source lies in one flat colour (a cartoon's fills) comes out that colour:
+        # filled, not resampled (bilinear of equal pixels is that pixel, exactly)
+        flat = self._flat_source(quads) & (ix < w // g) & (iy < h // g)
+        rs = ~flat
+        boxes = np.stack([xn[ix[rs]], yn[iy[rs]], xn[ix[rs] + 1], yn[iy[rs] + 1]], -1)
+        quads = quads[rs]
+        if np.any(sub):
+            # the half-size tiles: corners on the half lattice
+            sy_, sx_ = np.nonzero(sub)
+            hy = (2 * sy_[:, None] + np.array([0, 0, 1, 1])).ravel()
+            hx = (2 * sx_[:, None] + np.array([0, 1, 0, 1])).ravel()
+            boxes = np.concatenate([boxes, np.stack([xh[hx], yh[hy], xh[hx + 1], yh[hy + 1]], -1)])
+            quads = np.concatenate([quads, np.stack([MX[hy, hx], MY[hy, hx], MX[hy + 1, hx], MY[hy + 1, hx],
+                                                     MX[hy + 1, hx + 1], MY[hy + 1, hx + 1], MX[hy, hx + 1],
+                                                     MY[hy, hx + 1]], -1)])
+        pil = self._pil_image
+        if pil is None:
+            pil = self._pil_image = Image.fromarray(self.image)
         # Pillow's pixel centres sit at +0.5, ours at integers
-        out = np.array(_mesh_transform(pil, boxes, quads + 0.5, base=pil))
+        out = np.array(_mesh_transform(pil, boxes.astype(int), quads + 0.5, base=pil))
+        if np.any(flat):
+            fy, fx = iy[flat], ix[flat]
+            colour = self.image[np.floor(SY[fy, fx]).astype(np.int64), np.floor(SX[fy, fx]).astype(np.int64)]
+            st = out.strides   # out as (tile row, tile column, y, x, channel): a view
+            tiles = np.lib.stride_tricks.as_strided(out, shape=(h // g, w // g, g, g, 3),
+                                                    strides=(g * st[0], g * st[1], st[0], st[1], st[2]))
+            tiles[fy, fx] = colour[:, None, None, :]
         if exact is not None:
             xi, yi, t = exact
             self._sample_into(out, yi * w + xi, t, xi.astype(np.float32), yi.astype(np.float32), pos, f)
         return out
 
-    def _turned_exact(self, Q: np.ndarray, mt: np.ndarray, MX: np.ndarray, MY: np.ndarray,
-                      tiles: tuple[int, int]) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    def _flat_source(self, quads: np.ndarray) -> np.ndarray:
+        """Per source quad (x, y of its four corners, ours: pixel centres at integers): True
+        when every picture pixel a bilinear sample inside it can read has one colour.
+
+        The quad's samples lie in its corners' hull, so the box from ``floor(min)`` to
+        ``floor(max) + 1`` holds every pixel they read; it is one colour when no two
+        neighbouring pixels in it differ, which two summed-area tables of "differs from
+        the right / lower neighbour" (made once per picture) answer in O(1) per quad.
+        Boxes reaching past the picture's edge count as not flat."""
+        sat = self._flat_sat
+        if sat is None:
+            img = self.image
+            dh = np.any(img[:, 1:] != img[:, :-1], axis=2)   # (h, w-1)
+            dv = np.any(img[1:] != img[:-1], axis=2)         # (h-1, w)
+            sh = np.zeros((dh.shape[0] + 1, dh.shape[1] + 1), dtype=np.int64)
+            sh[1:, 1:] = dh.cumsum(0).cumsum(1)
+            sv = np.zeros((dv.shape[0] + 1, dv.shape[1] + 1), dtype=np.int64)
+            sv[1:, 1:] = dv.cumsum(0).cumsum(1)
+            sat = self._flat_sat = (sh, sv)
+        sh, sv = sat
+        h, w = self.shape
+        q = quads.T   # (8, n): column-wise minima and maxima of four rows beat axis-1 reductions
+        x0 = np.floor(np.minimum(np.minimum(q[0], q[2]), np.minimum(q[4], q[6])))
+        y0 = np.floor(np.minimum(np.minimum(q[1], q[3]), np.minimum(q[5], q[7])))
+        x1 = np.floor(np.maximum(np.maximum(q[0], q[2]), np.maximum(q[4], q[6]))) + 1
+        y1 = np.floor(np.maximum(np.maximum(q[1], q[3]), np.maximum(q[5], q[7]))) + 1
+        inside = (x0 >= 0) & (y0 >= 0) & (x1 <= w - 1) & (y1 <= h - 1)
+        x0, x1 = (np.clip(v, 0, w - 1).astype(np.int64) for v in (x0, x1))
+        y0, y1 = (np.clip(v, 0, h - 1).astype(np.int64) for v in (y0, y1))
+        # differing right-neighbour pairs in rows y0..y1, columns x0..x1-1 (sh is (h+1, w))
+        r0, r1 = y0 * w, (y1 + 1) * w
+        fh = sh.ravel()
+        nh = fh[r1 + x1] - fh[r0 + x1] - fh[r1 + x0] + fh[r0 + x0]
+        # differing lower-neighbour pairs in rows y0..y1-1, columns x0..x1 (sv is (h, w+1))
+        r0, r1 = y0 * (w + 1), y1 * (w + 1)
+        fv = sv.ravel()
+        nv = fv[r1 + x1 + 1] - fv[r0 + x1 + 1] - fv[r1 + x0] + fv[r0 + x0]
+        return inside & (nh == 0) & (nv == 0)
+
+    def _turned_exact(self, Q: np.ndarray, mt: np.ndarray,
+                      need: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
         """The pixels (x, y, triangle) of a turned head to warp exactly: those of the
-        triangles *mt* (moved by speech) in tiles where the tiles' bilinear map is off the
-        exact map (*MX*, *MY* on the half-tile lattice) by more than ``_EXACT_TOL_PX`` at
-        the tile's centre or an edge midpoint, or that a mouth-hole triangle reaches."""
+        triangles *mt* (moved by speech; *Q* every triangle's posed corners) in the tiles
+        *need* marks, and in every tile a mouth-hole triangle reaches."""
         if not len(mt):
             return None
         h, w = self.shape
         g = TURN_TILE_PX
-        nty, ntx = tiles
-        SX, SY = MX[0::2, 0::2], MY[0::2, 0::2]
-        cx, cy = MX[1::2, 1::2], MY[1::2, 1::2]
-        hx, hy = MX[0::2, 1::2], MY[0::2, 1::2]
-        vx, vy = MX[1::2, 0::2], MY[1::2, 0::2]
-        err_c = np.maximum(np.abs(cx - (SX[:-1, :-1] + SX[1:, :-1] + SX[1:, 1:] + SX[:-1, 1:]) / 4),
-                           np.abs(cy - (SY[:-1, :-1] + SY[1:, :-1] + SY[1:, 1:] + SY[:-1, 1:]) / 4))
-        err_h = np.maximum(np.abs(hx - (SX[:, :-1] + SX[:, 1:]) / 2), np.abs(hy - (SY[:, :-1] + SY[:, 1:]) / 2))
-        err_v = np.maximum(np.abs(vx - (SX[:-1] + SX[1:]) / 2), np.abs(vy - (SY[:-1] + SY[1:]) / 2))
-        need = np.maximum.reduce([err_c, err_h[:-1], err_h[1:], err_v[:, :-1], err_v[:, 1:]]) > _EXACT_TOL_PX
-        # partial tiles at the right and bottom edges: their midpoints are not on the lattice
-        if w % g:
-            need[:, -1] = True
-        if h % g:
-            need[-1, :] = True
+        nty, ntx = need.shape
+        need = need.copy()
         # a mouth-hole triangle can be smaller than a tile: every tile its box reaches
         for tri in Q[self.hole]:
             j0, i0 = (int(max(0, np.floor(tri[:, k].min()) // g)) for k in (0, 1))
             j1 = int(min(ntx - 1, np.floor(tri[:, 0].max()) // g))
             i1 = int(min(nty - 1, np.floor(tri[:, 1].max()) // g))
             need[i0:i1 + 1, j0:j1 + 1] = True
-        # the triangles speech moved, where they are now, in those tiles
+        # the triangles speech moved, where they are now, that reach those tiles
+        tq = np.floor(Q[mt] / g).astype(np.int64)   # (m, 3, 2) tile of each corner
+        tj0, ti0 = np.clip(tq.min(axis=1), 0, None).T
+        tj1 = np.clip(tq[..., 0].max(axis=1), None, ntx - 1)
+        ti1 = np.clip(tq[..., 1].max(axis=1), None, nty - 1)
+        sat = np.zeros((nty + 1, ntx + 1), dtype=np.int64)
+        sat[1:, 1:] = need.cumsum(0).cumsum(1)
+        ok = (tj1 >= tj0) & (ti1 >= ti0)
+        tj1, ti1 = np.maximum(tj1, tj0), np.maximum(ti1, ti0)
+        reach = ok & ((sat[ti1 + 1, tj1 + 1] - sat[ti0, tj1 + 1] - sat[ti1 + 1, tj0] + sat[ti0, tj0]) > 0)
+        mt = mt[reach]
+        if not len(mt):
+            return None
         Qm = Q[mt]
         x0, y0 = (int(max(0, np.floor(Qm[..., k].min()))) for k in (0, 1))
         x1 = int(min(w - 1, np.ceil(Qm[..., 0].max())))
@@ -1274,57 +1355,6 @@ class CartoonFace:
         return pos + wgt[:, None] * (rot - pos)
 
 
-def _merged_tiles(MX: np.ndarray, MY: np.ndarray, xn: np.ndarray, yn: np.ndarray,
-                  moving: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Boxes (x0, y0, x1, y1) and source quads (NW, SW, SE, NE) for the moving tiles.
-
-    *MX*, *MY* are the exact map (output -> picture) on the lattice at half the tile
-    size (tile corners at even indices). A block of tiles (``_MERGE_LEVELS``: rows x
-    columns, largest first) becomes one box where the bilinear map of its four corners is within
-    ``_MERGE_TOL_PX`` of the exact map at every lattice point inside it (the tiles'
-    corners, centres and edge midpoints).
-    """
-    SX, SY = MX[0::2, 0::2], MY[0::2, 0::2]
-    nty, ntx = moving.shape
-    free = moving.copy()
-    boxes, quads = [], []
-
-    def emit(iy: np.ndarray, ix: np.ndarray, ry: int, rx: int) -> None:
-        i1, j1 = iy + ry, ix + rx
-        boxes.append(np.stack([xn[ix], yn[iy], xn[j1], yn[i1]], -1))
-        quads.append(np.stack([SX[iy, ix], SY[iy, ix], SX[i1, ix], SY[i1, ix],
-                               SX[i1, j1], SY[i1, j1], SX[iy, j1], SY[iy, j1]], -1))
-
-    for ry, rx in _MERGE_LEVELS:
-        nby, nbx = nty // ry, ntx // rx
-        if nby == 0 or nbx == 0:
-            continue
-        cand = free[:nby * ry, :nbx * rx].reshape(nby, ry, nbx, rx).all(axis=(1, 3))
-        if not cand.any():
-            continue
-        by, bx = np.nonzero(cand)
-        ky, kx = np.arange(2 * ry + 1), np.arange(2 * rx + 1)
-        ri = (2 * ry * by)[:, None, None] + ky[None, :, None]
-        ci = (2 * rx * bx)[:, None, None] + kx[None, None, :]
-        v, u = (ky / (2 * ry))[None, :, None], (kx / (2 * rx))[None, None, :]
-        good = np.ones(len(by), dtype=bool)
-        for M in (MX, MY):
-            G = M[ri, ci]   # (n, 2 ry + 1, 2 rx + 1): every lattice point of each block
-            B = (1 - v) * ((1 - u) * G[:, :1, :1] + u * G[:, :1, -1:]) \
-                + v * ((1 - u) * G[:, -1:, :1] + u * G[:, -1:, -1:])
-            good &= np.abs(G - B).max(axis=(1, 2)) <= _MERGE_TOL_PX
-        by, bx = by[good], bx[good]
-        if len(by):
-            emit(by * ry, bx * rx, ry, rx)
-            taken = np.zeros((nby, nbx), dtype=bool)
-            taken[by, bx] = True
-            free[:nby * ry, :nbx * rx] &= ~np.repeat(np.repeat(taken, ry, axis=0), rx, axis=1)
-    iy, ix = np.nonzero(free)
-    emit(iy, ix, 1, 1)
-    return (np.concatenate(boxes).astype(int) if boxes else np.zeros((0, 4), int),
-            np.concatenate(quads) if quads else np.zeros((0, 8)))
-
-
 def _mesh_transform(pil, boxes: np.ndarray, quads: np.ndarray, *, base=None, public: bool = False):
     """Pillow's ``transform(MESH)``: each box (x0, y0, x1, y1) of a new image from the source
     quadrilateral (NW, SW, SE, NE corners), bilinear; outside the boxes, a copy of *base*
@@ -1353,7 +1383,10 @@ def _mesh_transform(pil, boxes: np.ndarray, quads: np.ndarray, *, base=None, pub
                              (se[:, 1] - sw[:, 1] - ne[:, 1] + nw[:, 1]) * As * At], 1)
             quad, bilinear = Image.Transform.QUAD, Image.Resampling.BILINEAR
             transform = core.transform
-            for box, c in zip(map(tuple, boxes.tolist()), map(tuple, coef.tolist())):
+            # struct makes the per-box tuples straight from the arrays' bytes (tolist + tuple
+            # cost as much as the calls themselves)
+            for box, c in zip(struct.iter_unpack("4q", np.ascontiguousarray(boxes, dtype=np.int64).tobytes()),
+                              struct.iter_unpack("8d", np.ascontiguousarray(coef, dtype=np.float64).tobytes())):
                 transform(box, src, quad, c, bilinear, 1)
             return out
         except (AttributeError, TypeError):  # an internal API that moved: take the public one

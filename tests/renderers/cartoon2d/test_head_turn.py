@@ -59,3 +59,23 @@ def test_fast_mesh_call_is_pillows_public_mesh(astronaut_face):
     public = face_mod._mesh_transform(pil, boxes[keep], quads[keep], base=pil, public=True)
     assert np.array_equal(np.asarray(fast), np.asarray(public))
     assert not np.array_equal(np.asarray(fast), astronaut_face.image)
+
+
+def test_flat_tiles_are_filled_with_exactly_what_pillow_would_resample(default_face, monkeypatch):
+    # a tile whose source is one flat colour is filled instead of resampled (issue 18): the
+    # frame must be pixel-identical to resampling every tile, and the default cartoon's
+    # flat fills must actually take that path
+    f = fap_vector({**SPEECH, 49: 3000, 50: 4000})
+    calls = []
+    real = type(default_face)._flat_source
+
+    def spy(self, quads):
+        flat = real(self, quads)
+        calls.append(int(flat.sum()))
+        return flat
+
+    monkeypatch.setattr(type(default_face), "_flat_source", spy)
+    filled = default_face.render(f)
+    assert calls and calls[-1] > 100, calls
+    monkeypatch.setattr(type(default_face), "_flat_source", lambda self, q: np.zeros(len(q), dtype=bool))
+    assert np.array_equal(default_face.render(f), filled)
