@@ -93,6 +93,8 @@ __all__ = ["Producer", "HEARTBEAT_NS", "HELLO_NS", "CANCEL_RAMP_NS", "LEAD_NS"]
 log = logging.getLogger(__name__)
 
 _MAX_WAIT_NS = 50_000_000      # never wait longer than this, so stop() is noticed quickly
+_SPIN_MIN_NS = 50_000          # the sender wakes this much earlier than it needs to warm up, spins the rest
+_SPIN_MAX_NS = 1_000_000       # ... and at most this long before it: the spin holds the GIL
 _HELLO_MIN_GAP_NS = 100_000_000  # a new subscription brings a hello at once, at most this often
 # queue accounting: a frame template costs about this many bytes in memory (a msgspec
 # Struct with its fap/mask bytes and lists, measured ~1 KB with tongue/artic values)
@@ -188,6 +190,7 @@ class Producer:
         self._outbox: deque[Any] = deque()
         self._wake = threading.Event()
         self._sender: threading.Thread | None = None
+        self._prewarmed = False  # the sender drained the publisher just before a due time
         self._subs_seen = 0
         self._last_hello_ns = -(1 << 62)
         self._next_utt = 1
@@ -552,7 +555,10 @@ class Producer:
         while self._outbox:   # what the control thread queued (utterance, end) goes first
             self._send_now(self._outbox.popleft())
         pub = self.publisher
-        pub.drain()           # a bounded batch of subscription notices
+        if self._prewarmed:   # the sender's warm-up drained just now
+            self._prewarmed = False
+        else:
+            pub.drain()       # a bounded batch of subscription notices
         if pub.new_subscriptions != self._subs_seen:   # a new listener learns fps/names at once
             self._subs_seen = pub.new_subscriptions
             self._next_hello_ns = min(self._next_hello_ns, self._last_hello_ns + _HELLO_MIN_GAP_NS)
@@ -603,17 +609,25 @@ class Producer:
                 if t_frame > horizon:
                     due = min(due, t_frame - self.lead_ns)
                     break
-                tmpl = job.frames[job.i_frame]
                 while job.feedback and job.feedback[0].pts_ns <= t_frame:
                     self._send(job.feedback.popleft())
-                frame = msgspec.structs.replace(tmpl, stream=self.stream, utt=job.utt,
-                                                seq=self._next_seq("frame"), pts_ns=t_frame,
-                                                wall_ns=self.wall_clock())
-                frame = self.behaviour.decorate(frame)
+                frame = self._job_frame(job, t_frame, self._next_seq("frame"))
                 self._send(frame)
                 job.last_sent = frame
                 job.i_frame += 1
         return due
+
+    def _job_frame(self, job: _Job, t_frame: int, seq: int) -> Frame:
+        """The next frame of *job* as it goes out at *t_frame* (pts) with *seq*."""
+        frame = msgspec.structs.replace(job.frames[job.i_frame], stream=self.stream, utt=job.utt, seq=seq,
+                                        pts_ns=t_frame, wall_ns=self.wall_clock())
+        return self.behaviour.decorate(frame)
+
+    def _idle_frame(self, seq: int) -> Frame:
+        pts = self._idle_next_ns
+        assert pts is not None
+        return self.behaviour.idle_frame(pts_ns=pts, seq=seq, t_ns=pts - self._idle_t0_ns,
+                                         wall_ns=self.wall_clock())
 
     def _between_utterances(self, now: int) -> int:
         """The sender's hook for frames between utterances: called on every tick while
@@ -626,9 +640,7 @@ class Producer:
         horizon = now + self.lead_ns
         period = self.frame_period_ns
         while self._idle_next_ns < horizon:
-            pts = self._idle_next_ns
-            self._send(self.behaviour.idle_frame(pts_ns=pts, seq=self._next_seq("frame"),
-                                                 t_ns=pts - self._idle_t0_ns, wall_ns=self.wall_clock()))
+            self._send(self._idle_frame(self._next_seq("frame")))
             self._idle_next_ns += period
         return self._idle_next_ns - self.lead_ns
 
@@ -726,8 +738,23 @@ class Producer:
                 self.shutdown()
 
     def _sender_loop(self, until_ns: int | None) -> None:
-        """The sender: everything due goes out, then it sleeps until the next due time."""
+        """The sender: everything due goes out, then it sleeps until the next due time.
+
+        A sleeping thread wakes late: on this project's VM a timed wait overshoots by
+        0.1-0.3 ms, and its first zmq calls run ~20x slower than warm ones; both were
+        every subscriber's latency (measured in ``docs/performance.md``). So the sender
+        sleeps until a little before the due time (*early*: the 90th percentiles of its
+        recent oversleeps and warm-ups plus ``_SPIN_MIN_NS``, at most ``_SPIN_MAX_NS``),
+        warms up (``_prewarm``) and spins the rest on the clock, holding the GIL for at
+        most that long; a request or ``stop()`` ends the spin at once.
+        """
         clock = self.clock
+        # recent oversleeps and warm-up times (ns): the sender wakes their 90th
+        # percentiles plus _SPIN_MIN_NS before a due time
+        oversleep: deque[int] = deque([_SPIN_MIN_NS] * 8, maxlen=64)
+        warmup: deque[int] = deque([_SPIN_MIN_NS] * 8, maxlen=64)
+        early = 3 * _SPIN_MIN_NS
+        woken = 0
         while not self._stop and not self._halt:
             due = self.step()
             now = clock()
@@ -737,9 +764,51 @@ class Producer:
                     break
                 due = min(due, until_ns)
             wait_ns = min(due - now, _MAX_WAIT_NS)
-            if wait_ns > 0:
-                self._wake.wait(wait_ns / 1e9)
-                self._wake.clear()
+            if wait_ns <= 0:
+                continue
+            if wait_ns > early:
+                target = due - early
+                self._wake.wait((target - now) / 1e9)
+                if self._wake.is_set():
+                    self._wake.clear()
+                    continue
+                if wait_ns >= _MAX_WAIT_NS:   # a capped wait wakes for stop(), not for a frame
+                    continue
+                woke = clock()
+                self._prewarm()
+                if woke >= target:
+                    oversleep.append(woke - target)
+                    warmup.append(clock() - woke)
+                    woken += 1
+                    if woken % 16 == 0:
+                        p90 = lambda d: sorted(d)[len(d) * 9 // 10]  # noqa: E731
+                        early = min(_SPIN_MAX_NS, p90(oversleep) + p90(warmup) + _SPIN_MIN_NS)
+            wake, mono = self._wake, time.monotonic_ns
+            give_up = mono() + _SPIN_MAX_NS   # (real time: an injected clock need not advance)
+            while clock() < due and not wake.is_set() and mono() < give_up:
+                pass
+
+    def _prewarm(self) -> None:
+        """Just before a due time: read the subscription notices and the socket's state now,
+        so the zmq calls at the due time run warm. The first zmq call after a sleep of one
+        frame period costs ~110 us on this VM against ~6 us warm (measured in
+        ``docs/performance.md``); paid here, it is off every frame's latency."""
+        with self._lock:
+            pub = self.publisher
+            if pub.closed:
+                return
+            pub.drain()
+            self._prewarmed = True
+            # and build and encode the next frame once without sending it: the same code
+            # then runs warm when it is due (building a frame has no side effects)
+            job, seq = self._current, self._seq["frame"]
+            try:
+                if job is not None and job.i_frame < len(job.frames):
+                    pub.rehearse(self._job_frame(job, job.start_pts_ns + job.frames[job.i_frame].t_ns, seq))
+                elif job is None and self._idle_next_ns is not None:
+                    pub.rehearse(self._idle_frame(seq))
+            except ValueError:   # over the data limit: step() counts and logs it when it is due
+                pass
 
     def _stop_sender(self) -> None:
         sender = self._sender

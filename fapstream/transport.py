@@ -182,6 +182,13 @@ class Publisher:
             t = self._topics[key] = self.topic_for(msg.stream, channel_of(msg))
         return self.send_raw(t, payload)
 
+    def rehearse(self, msg: Any) -> None:
+        """Encode *msg* and look its topic up as ``send`` would, and send nothing: a paced
+        sender runs this just before a due time so the code runs warm when it counts."""
+        self._enc.encode(msg)
+        if (type(msg), msg.stream) not in self._topics:
+            self._topics[(type(msg), msg.stream)] = self.topic_for(msg.stream, channel_of(msg))
+
     def send_raw(self, topic_bytes: bytes, payload: bytes) -> bool:
         """Send pre-encoded bytes unchanged (replay); False when some subscriber missed it.
 
@@ -199,7 +206,10 @@ class Publisher:
         if len(payload) > MAX_DATA_MESSAGE:  # a subscriber would drop its connection over it
             raise ValueError(f"payload of {len(payload)} bytes exceeds the {MAX_DATA_MESSAGE}-byte data limit")
         sock = self._sock
-        if self._n_since_drain >= _DRAIN_EVERY or sock.getsockopt(zmq.EVENTS) & zmq.POLLIN:
+        # (right after a drain the look is skipped: it costs a zmq call, and the sender's
+        # warm-up drains just before its due time)
+        n = self._n_since_drain
+        if n >= _DRAIN_EVERY or (n and self.pending_notices()):
             self.drain()
         complete = True
         try:
@@ -252,6 +262,10 @@ class Publisher:
             if not n & 15 and time.perf_counter_ns() > deadline:
                 break
         return n
+
+    def pending_notices(self) -> bool:
+        """True when subscription notices wait to be drained (one look at the socket)."""
+        return bool(self._sock.getsockopt(zmq.EVENTS) & zmq.POLLIN)
 
     def _accept(self, prefix: bytes) -> bool:
         if not _SUB_RE.fullmatch(prefix):

@@ -337,3 +337,32 @@ def test_threaded_run_until_returns_open_and_stop_shuts_down(port):
     finally:
         sub.close()
         p.close()
+
+
+@pytest.mark.parametrize("idle", [False, True])
+def test_the_senders_warm_up_before_a_due_time_changes_nothing_sent(ports, idle):
+    # the threaded sender calls _prewarm just before each due time: it drains the
+    # subscription notices and builds and encodes the next frame without sending it
+    # (issue 18). On a manual clock, with and without those calls, the frames are the same.
+    def frames(port, warm):
+        r = ProducerRig(port, idle=idle, seed=3)
+        try:
+            r.p.say("Dobrý den.")
+            end = r.clock() + 2 * 10**9
+            while r.clock() < end:
+                due = r.p.step()
+                r._collect()
+                nxt = min(max(due, r.clock() + 1), end)
+                if warm:
+                    r.clock.now_ns = max(r.clock(), nxt - 200_000)
+                    r.p._prewarm()
+                r.clock.now_ns = nxt
+            r.p.step()
+            r._collect()
+            return [(f.seq, f.utt, f.pts_ns, f.fap, f.mask) for f in r.messages(Frame)]
+        finally:
+            r.close()
+
+    plain, warmed = frames(ports[0], False), frames(ports[1], True)
+    assert len(plain) > 20
+    assert warmed == plain
