@@ -272,12 +272,15 @@ def receive_cpu(n: int) -> None:
         for _ in range(chunk):
             sock.recv_multipart()
 
-    def fast():
-        core._routes[TOPIC] = ("frame", wire.FRAME_RECEIVE_DECODER)
+    frame_topic = core._frame_topic
+
+    def fast():   # the drain loop's frame path (SubscriberCore.on_frame)
+        core._frame_topic = frame_topic
         for _ in range(chunk):
             recv()
 
-    def canonical():
+    def canonical():   # the general path (on_message) with the canonical decoder
+        core._frame_topic = b""
         core._routes[TOPIC] = ("frame", wire.FRAME_DECODER)
         for _ in range(chunk):
             recv()

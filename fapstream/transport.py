@@ -36,6 +36,7 @@ from collections import deque
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator
 
+import msgspec
 import zmq
 
 from .errors import DecodeError, TransportError
@@ -48,8 +49,8 @@ from .protocol import (
     MAX_SUBSCRIPTION,
     MAX_SUBSCRIPTIONS,
 )
-from .wire import (CHANNELS, FAP_BYTES, MASK_BYTES, STREAM_RE, Encoder, Frame, Hello, Lost, channel_of,
-                   receive_decoder_for_topic, split_topic, topic)
+from .wire import (CHANNELS, FAP_BYTES, FAST_DECODE_ERRORS, MASK_BYTES, STREAM_RE, Encoder, Frame, Hello, Lost,
+                   channel_of, decode_frame_fast, receive_decoder_for_topic, split_topic, topic)
 
 __all__ = ["Publisher", "Subscriber", "SubscriberCore", "load_key", "load_keypair", "DEFAULT_HWM",
            "LOST_AFTER_NS", "neutral_frame", "read_message"]
@@ -59,6 +60,7 @@ _NOBLOCK = int(zmq.NOBLOCK)     # plain ints: enum members cost a call each time
 _SNDMORE_NOBLOCK = int(zmq.SNDMORE | zmq.DONTWAIT)
 _BATCH = 64                    # messages a subscriber drains per receive burst (bounded memory)
 _DRAIN_EVERY = 256             # read XPUB subscription notices every N sends (cheap, bounded queue)
+_LOOK_NS = 1_000_000           # ... and look whether any wait at most once a millisecond
 _DRAIN_MAX = 64                # subscription notices per drain(): libzmq reads a peer only as fast as we
 #                                drain, so a flood is throttled by TCP instead of burning a core
 _SUB_RCVHWM = 16               # subscription notices queued per peer (see Publisher.__init__)
@@ -127,9 +129,11 @@ class Publisher:
         self._max_subscriptions = max_subscriptions
         self._applied: set[bytes] = set()
         self._enc = Encoder()
+        self._encode = msgspec.msgpack.Encoder().encode
         self._topics: dict[tuple[Any, str], bytes] = {}  # (stream, channel) or (message type, stream)
         self._closed = True
         self._n_since_drain = 0
+        self._last_look_ns = 0   # when send last looked for subscription notices (monotonic ns)
         ctx = context or zmq.Context.instance()
         self._sock = ctx.socket(zmq.XPUB)
         try:
@@ -175,7 +179,9 @@ class Publisher:
 
         The encoder refuses a message over the 64 KiB data limit (``ValueError``).
         """
-        payload = self._enc.encode(msg)
+        payload = self._encode(msg)    # msgspec's encoder itself: one Python call less per message
+        if len(payload) > MAX_DATA_MESSAGE:
+            payload = self._enc.encode(msg)   # raises the size error (data messages' limit)
         key = (type(msg), msg.stream)  # one dict lookup per message, not a topic build
         t = self._topics.get(key)
         if t is None:
@@ -206,11 +212,16 @@ class Publisher:
         if len(payload) > MAX_DATA_MESSAGE:  # a subscriber would drop its connection over it
             raise ValueError(f"payload of {len(payload)} bytes exceeds the {MAX_DATA_MESSAGE}-byte data limit")
         sock = self._sock
-        # (right after a drain the look is skipped: it costs a zmq call, and the sender's
-        # warm-up drains just before its due time)
-        n = self._n_since_drain
-        if n >= _DRAIN_EVERY or (n and self.pending_notices()):
+        # a look for notices costs a zmq call (~1 us, a quarter of a send): at most one
+        # every _LOOK_NS (a subscription that arrived earlier is applied before this send),
+        # a drain at least every _DRAIN_EVERY sends; the producer drains on every tick
+        now = time.monotonic_ns()
+        if self._n_since_drain >= _DRAIN_EVERY:
             self.drain()
+        elif now - self._last_look_ns >= _LOOK_NS:
+            self._last_look_ns = now
+            if self.pending_notices():
+                self.drain()
         complete = True
         try:
             sock.send(topic_bytes, _SNDMORE_NOBLOCK)
@@ -238,6 +249,7 @@ class Publisher:
         is counted in ``refused_subscriptions`` and costs nothing more.
         """
         self._n_since_drain = 0
+        self._last_look_ns = time.monotonic_ns()
         sock = self._sock
         applied = self._applied
         n = 0
@@ -355,6 +367,7 @@ class SubscriberCore:
         self._last_frame: Frame | None = None
         self._pending: list[Any] = []
         self._routes: dict[bytes, tuple[Any, ...]] = {}  # topic -> (channel, decoder), () for other streams
+        self._frame_topic = topic(stream, "frame")
 
     def touch(self) -> int:
         """Note that a message arrived (resets the silence); returns the receive time in ns."""
@@ -412,6 +425,32 @@ class SubscriberCore:
         if channel == "frame":
             self._last_frame = msg
         return msg
+
+    def on_frame(self, payload: bytes | memoryview) -> Any | None:
+        """``on_message`` for a payload on this stream's frame topic, minus what the caller
+        does once per batch (``touch``'s clock and flags): the drain loop's fast path.
+
+        A payload the fast decoder refuses, another stream's name in it, or a wait for a
+        hello after a reconnect goes through ``on_message``, so counting and errors are
+        the same; seq gaps are counted by the same ``_sequence``.
+        """
+        self.received += 1
+        if len(payload) <= MAX_DATA_MESSAGE and not self._need_hello:
+            try:
+                msg = decode_frame_fast(payload)
+            except FAST_DECODE_ERRORS:
+                pass
+            else:
+                if msg.stream == self.stream:
+                    nxt = self._next_seq
+                    if nxt.get("frame") == msg.seq:
+                        nxt["frame"] = msg.seq + 1
+                    else:
+                        self._sequence("frame", msg)   # a first frame, a gap, a jump
+                    self._last_frame = msg
+                    return msg
+        self.received -= 1   # on_message counts it (and says what is wrong with it)
+        return self.on_message(self._frame_topic, payload)
 
     def _sequence(self, channel: str, msg: Any) -> bool:
         """Session and seq rules for a frame or audio chunk; False drops it.
@@ -643,17 +682,23 @@ class Subscriber:
         sock = self._sock
         sock_recv = sock.recv
         core = self._core
-        on_message = core.on_message
+        on_message, on_frame, frame_topic = core.on_message, core.on_frame, core._frame_topic
+        got = 0
         try:
             for _ in range(_BATCH):
                 try:
                     first = sock_recv(_NOBLOCK, copy=False)
                 except zmq.Again:
                     break
+                got += 1
                 if first.more:
                     second = sock_recv(copy=False)  # the parts of a message arrive together
-                    msg = (on_message(first.bytes, second.buffer) if not second.more
-                           else read_message(sock, core, first, second))
+                    if second.more:
+                        msg = read_message(sock, core, first, second)
+                    else:
+                        raw_topic = first.bytes
+                        msg = (on_frame(second.buffer) if raw_topic == frame_topic
+                               else on_message(raw_topic, second.buffer))
                 else:
                     msg = core.on_raw([first.bytes])
                 if msg is not None:
@@ -662,6 +707,11 @@ class Subscriber:
             if not ready:
                 raise
             self._error = e
+        finally:
+            if got:   # the silence clock: once per batch (every message of it arrived by now)
+                core._last_ns = core.clock()
+                core.lost = False
+                core.heard = True
         return len(ready)
 
     def __iter__(self) -> Iterator[Any]:

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 import re
+import sys
 from dataclasses import dataclass
 from typing import Annotated, Any, Iterable, Literal, Mapping, Union
 
@@ -221,6 +222,12 @@ class Frame(msgspec.Struct, tag="frame", **_TAGGED):
         return unpack_mask(self.mask)
 
 
+# finite floats: NaN fails both bounds' comparisons, ±inf one of them (the receive path's
+# test, checked in C; Frame's own __post_init__ says which value is not finite)
+_FiniteFloatList = Annotated[list[Annotated[float, msgspec.Meta(ge=-sys.float_info.max, le=sys.float_info.max)]],
+                             msgspec.Meta(max_length=MAX_NAMES)]
+
+
 class _ReceivedFrame(Frame, tag="frame"):
     """A ``Frame`` as the subscriber's receive path decodes it (``RECEIVE_DECODERS``).
 
@@ -230,27 +237,24 @@ class _ReceivedFrame(Frame, tag="frame"):
     * ``stream`` has no pattern: the topic pinned it, and the subscriber compares it
       with its own (validated) stream name, which refuses every other value;
     * ``__post_init__`` skips the int -> float coercion of *built* frames (a decoded
-      float list holds only floats) and keeps the structural checks and the
-      finite test, falling back to ``Frame``'s checks (which name the field) when
-      one fails.
+      float list holds only floats) and keeps the structural checks; the finite test
+      of ``tongue``/``artic`` is a bound on each float that msgspec checks in C (NaN
+      and ±inf fail it). A refused payload goes through the canonical decoder, whose
+      error names the field.
 
     ``isinstance(f, Frame)`` holds and ``==`` compares by fields with any ``Frame``;
     ``repr`` says ``Frame``.
     """
 
     stream: str
+    tongue: _FiniteFloatList
+    artic: _FiniteFloatList | msgspec.UnsetType = msgspec.UNSET
 
     def __post_init__(self) -> None:
         vis, expr = self.viseme, self.expression
         if (not self.fap.startswith(_ZERO8) or self.mask[8] & 0xF0 or vis[0] > VISEME_MAX
                 or vis[1] > VISEME_MAX or expr[0] > EXPRESSION_MAX or expr[2] > EXPRESSION_MAX):
             self._refuse()
-        artic = self.artic
-        total = sum(self.tongue)
-        if artic is not msgspec.UNSET:
-            total += sum(artic)
-        if not _isfinite(total):  # NaN/inf propagate; an overflowing sum of finite values passes
-            Frame.__post_init__(self)
 
     def __eq__(self, other: object) -> bool:
         if isinstance(other, Frame):
@@ -802,6 +806,10 @@ class _ReceiveDecoder(Decoder):
 # What a subscriber decodes with, by topic channel. Only the frame channel (60 messages
 # a second per stream) has a fast path; events and audio are rare or large.
 FRAME_RECEIVE_DECODER = _ReceiveDecoder(_ReceivedFrame, FRAME_DECODER)
+# The subscriber's drain loop calls the fast decoder itself (one Python call less per frame);
+# on any of these errors it takes the full path, whose error names the field.
+decode_frame_fast = FRAME_RECEIVE_DECODER._dec.decode
+FAST_DECODE_ERRORS = (msgspec.ValidationError, msgspec.DecodeError, RecursionError)
 RECEIVE_DECODERS = {"frame": FRAME_RECEIVE_DECODER, "event": EVENT_DECODER, "audio": AUDIO_DECODER}
 _REPLY_DECODERS = {t: Decoder(t, max_size=MAX_CONTROL_MESSAGE) for t in set(REPLY_TYPES.values())}
 _ERROR_DECODER = Decoder(ErrorReply, max_size=MAX_CONTROL_MESSAGE)
