@@ -389,15 +389,24 @@ def latency(frames: int, repeats: int) -> None:
     fps, lead_ns = 60.0, 100_000_000
     print(f"\n== 2. end-to-end latency, {fps:g} fps, {frames} frames per subscriber, "
           f"receipt - (pts_ns - lead_ns)")
-    raw_p50 = []
+    # the target row: raw paced and Producer -> Subscriber take turns, and each round's
+    # ratio is taken against its own raw run (the VM's latency drifts by a third over
+    # minutes: a baseline measured once, first, would carry that drift into the ratio)
+    raw_p50, ours_p50, ratios = [], [], []
     for _ in range(repeats):
         raw_p50.append(med(_raw_latency_run(frames, fps)))
-    raw = med(raw_p50)
-    print(f"  raw pyzmq paced at 60/s (baseline): p50 {raw / 1e3:.0f} us")
+        ours_p50.append(pct(_our_latency_run(frames, fps, lead_ns, 1)[0], 50))
+        ratios.append(ours_p50[-1] / raw_p50[-1])
+    raw, ratio = med(raw_p50), med(ratios)
+    print(f"  raw pyzmq paced at 60/s (baseline): p50 {raw / 1e3:.0f} us; Producer -> Subscriber: p50 "
+          f"{med(ours_p50) / 1e3:.0f} us; ratio {ratio:.2f} (median of {repeats} same-round ratios, "
+          f"rounds {min(ratios):.2f}-{max(ratios):.2f})")
+    row("latency p50 at 60 fps, 1 subscriber", f"{raw / 1e3:.0f} us raw pyzmq paced",
+        f"{med(ours_p50) / 1e3:.0f} us", ratio, "<= 1.2", ratio <= 1.2)
     # where the difference lies: the same Producer read by a raw pyzmq SUB (no fapstream
     # receive path) against our Subscriber, the two runs taking turns
     prod_raw, prod_ours = [], []
-    for _ in range(repeats):
+    for _ in range(max(1, repeats // 2)):
         prod_raw.append(pct(_our_latency_run(frames, fps, lead_ns, 1, raw="producer")[0], 50))
         prod_ours.append(pct(_our_latency_run(frames, fps, lead_ns, 1)[0], 50))
     print(f"  Producer -> raw pyzmq SUB: p50 {med(prod_raw) / 1e3:.0f} us; Producer -> Subscriber: p50 "
@@ -405,20 +414,15 @@ def latency(frames: int, repeats: int) -> None:
           f"{(med(prod_ours) - med(prod_raw)) / 1e3:+.0f} us; the rest is the producer's send side)")
     row("  latency p50, Producer -> Subscriber / -> raw SUB", f"{med(prod_raw) / 1e3:.0f} us raw SUB",
         f"{med(prod_ours) / 1e3:.0f} us", med(prod_ours) / med(prod_raw), "-", None)
-    for n_subs in (1, 10):
-        p50s, p90s, p99s, gaps = [], [], [], 0
-        for _ in range(repeats):
-            lat, g = _our_latency_run(frames, fps, lead_ns, n_subs)
-            p50s.append(pct(lat, 50))
-            p90s.append(pct(lat, 90))
-            p99s.append(pct(lat, 99))
-            gaps += g
-        if n_subs == 1:
-            row("latency p50 at 60 fps, 1 subscriber", f"{raw / 1e3:.0f} us raw pyzmq paced",
-                f"{med(p50s) / 1e3:.0f} us", med(p50s) / raw, "<= 1.2", med(p50s) / raw <= 1.2)
-        print(f"  Producer -> {n_subs:2d} Subscriber(s): p50 {med(p50s) / 1e3:6.0f} us  "
-              f"p90 {med(p90s) / 1e3:6.0f} us  p99 {med(p99s) / 1e3:7.0f} us  "
-              f"(p50 / raw {med(p50s) / raw:.1f}x; seq gaps {gaps})")
+    p50s, p90s, p99s, gaps = [], [], [], 0
+    for _ in range(max(1, repeats // 2)):
+        lat, g = _our_latency_run(frames, fps, lead_ns, 10)
+        p50s.append(pct(lat, 50))
+        p90s.append(pct(lat, 90))
+        p99s.append(pct(lat, 99))
+        gaps += g
+    print(f"  Producer -> 10 Subscribers: p50 {med(p50s) / 1e3:6.0f} us  p90 {med(p90s) / 1e3:6.0f} us  "
+          f"p99 {med(p99s) / 1e3:7.0f} us  (p50 / raw {med(p50s) / raw:.1f}x; seq gaps {gaps})")
     print("  (p99 on this VM is dominated by scheduler stalls; reported, not chased)")
 
 
@@ -546,7 +550,7 @@ def main(argv=None) -> int:
     if "receive" not in args.skip:
         receive_cpu(12_000 if args.quick else 60_000)
     if "latency" not in args.skip:
-        latency(150 if args.quick else 300, 1 if args.quick else max(1, repeats // 2))
+        latency(150 if args.quick else 300, 1 if args.quick else repeats)
     if args.minutes > 0:
         soak(args.minutes)
     if args.freeze:

@@ -191,6 +191,11 @@ class Producer:
         self._wake = threading.Event()
         self._sender: threading.Thread | None = None
         self._prewarmed = False  # the sender drained the publisher just before a due time
+        # what the sender learns of its wake-ups (_sender_loop): it starts by waking half
+        # the most early, then adapts
+        self._oversleep: deque[int] = deque([_SPIN_MAX_NS // 4] * 8, maxlen=64)
+        self._warmup: deque[int] = deque([_SPIN_MAX_NS // 4] * 8, maxlen=64)
+        self._early_ns = _SPIN_MAX_NS // 2
         self._subs_seen = 0
         self._last_hello_ns = -(1 << 62)
         self._next_utt = 1
@@ -749,11 +754,11 @@ class Producer:
         most that long; a request or ``stop()`` ends the spin at once.
         """
         clock = self.clock
-        # recent oversleeps and warm-up times (ns): the sender wakes their 90th
-        # percentiles plus _SPIN_MIN_NS before a due time
-        oversleep: deque[int] = deque([_SPIN_MIN_NS] * 8, maxlen=64)
-        warmup: deque[int] = deque([_SPIN_MIN_NS] * 8, maxlen=64)
-        early = 3 * _SPIN_MIN_NS
+        # recent oversleeps and warm-up times (ns), kept on the producer so that run()
+        # in slices (run(until_ns=...)) does not start learning again: the sender wakes
+        # their 90th percentiles plus _SPIN_MIN_NS before a due time
+        oversleep, warmup = self._oversleep, self._warmup
+        early = self._early_ns
         woken = 0
         while not self._stop and not self._halt:
             due = self.step()
@@ -782,7 +787,7 @@ class Producer:
                     woken += 1
                     if woken % 16 == 0:
                         p90 = lambda d: sorted(d)[len(d) * 9 // 10]  # noqa: E731
-                        early = min(_SPIN_MAX_NS, p90(oversleep) + p90(warmup) + _SPIN_MIN_NS)
+                        early = self._early_ns = min(_SPIN_MAX_NS, p90(oversleep) + p90(warmup) + _SPIN_MIN_NS)
             wake, mono = self._wake, time.monotonic_ns
             give_up = mono() + _SPIN_MAX_NS   # (real time: an injected clock need not advance)
             while clock() < due and not wake.is_set() and mono() < give_up:
