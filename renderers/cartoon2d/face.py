@@ -1086,13 +1086,8 @@ class CartoonFace:
         sat = self._flat_sat
         if sat is None:
             img = self.image
-            dh = np.any(img[:, 1:] != img[:, :-1], axis=2)   # (h, w-1)
-            dv = np.any(img[1:] != img[:-1], axis=2)         # (h-1, w)
-            sh = np.zeros((dh.shape[0] + 1, dh.shape[1] + 1), dtype=np.int64)
-            sh[1:, 1:] = dh.cumsum(0).cumsum(1)
-            sv = np.zeros((dv.shape[0] + 1, dv.shape[1] + 1), dtype=np.int64)
-            sv[1:, 1:] = dv.cumsum(0).cumsum(1)
-            sat = self._flat_sat = (sh, sv)
+            sat = self._flat_sat = (_summed_area(np.any(img[:, 1:] != img[:, :-1], axis=2)),   # (h, w-1)
+                                    _summed_area(np.any(img[1:] != img[:-1], axis=2)))         # (h-1, w)
         sh, sv = sat
         h, w = self.shape
         q = quads.T   # (8, n): column-wise minima and maxima of four rows beat axis-1 reductions
@@ -1103,15 +1098,9 @@ class CartoonFace:
         inside = (x0 >= 0) & (y0 >= 0) & (x1 <= w - 1) & (y1 <= h - 1)
         x0, x1 = (np.clip(v, 0, w - 1).astype(np.int64) for v in (x0, x1))
         y0, y1 = (np.clip(v, 0, h - 1).astype(np.int64) for v in (y0, y1))
-        # differing right-neighbour pairs in rows y0..y1, columns x0..x1-1 (sh is (h+1, w))
-        r0, r1 = y0 * w, (y1 + 1) * w
-        fh = sh.ravel()
-        nh = fh[r1 + x1] - fh[r0 + x1] - fh[r1 + x0] + fh[r0 + x0]
-        # differing lower-neighbour pairs in rows y0..y1-1, columns x0..x1 (sv is (h, w+1))
-        r0, r1 = y0 * (w + 1), y1 * (w + 1)
-        fv = sv.ravel()
-        nv = fv[r1 + x1 + 1] - fv[r0 + x1 + 1] - fv[r1 + x0] + fv[r0 + x0]
-        return inside & (nh == 0) & (nv == 0)
+        # differing right-neighbour pairs in rows y0..y1, columns x0..x1-1, and differing
+        # lower-neighbour pairs in rows y0..y1-1, columns x0..x1
+        return inside & (_box_count(sh, y0, y1, x0, x1 - 1) == 0) & (_box_count(sv, y0, y1 - 1, x0, x1) == 0)
 
     def _turned_exact(self, Q: np.ndarray, mt: np.ndarray,
                       need: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
@@ -1135,11 +1124,9 @@ class CartoonFace:
         tj0, ti0 = np.clip(tq.min(axis=1), 0, None).T
         tj1 = np.clip(tq[..., 0].max(axis=1), None, ntx - 1)
         ti1 = np.clip(tq[..., 1].max(axis=1), None, nty - 1)
-        sat = np.zeros((nty + 1, ntx + 1), dtype=np.int64)
-        sat[1:, 1:] = need.cumsum(0).cumsum(1)
         ok = (tj1 >= tj0) & (ti1 >= ti0)
         tj1, ti1 = np.maximum(tj1, tj0), np.maximum(ti1, ti0)
-        reach = ok & ((sat[ti1 + 1, tj1 + 1] - sat[ti0, tj1 + 1] - sat[ti1 + 1, tj0] + sat[ti0, tj0]) > 0)
+        reach = ok & (_box_count(_summed_area(need), ti0, ti1, tj0, tj1) > 0)
         mt = mt[reach]
         if not len(mt):
             return None
@@ -1353,6 +1340,23 @@ class CartoonFace:
         rot = np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], axis=1) + self._pivot + shift
         wgt = self._head_vw if weights is None else weights
         return pos + wgt[:, None] * (rot - pos)
+
+
+def _summed_area(a: np.ndarray) -> np.ndarray:
+    """The summed-area table of a 2D array, a zero row and column in front:
+    ``sat[r, c]`` = sum of ``a[:r, :c]``."""
+    sat = np.zeros((a.shape[0] + 1, a.shape[1] + 1), dtype=np.int64)
+    sat[1:, 1:] = a.cumsum(0).cumsum(1)
+    return sat
+
+
+def _box_count(sat: np.ndarray, r0: np.ndarray, r1: np.ndarray, c0: np.ndarray, c1: np.ndarray) -> np.ndarray:
+    """Sums of the array behind *sat* over rows r0..r1 and columns c0..c1 (inclusive; an
+    empty range sums to 0), one per box, through flat indices (cheaper than 2D gathers)."""
+    n = sat.shape[1]
+    flat = sat.ravel()
+    a, b = r0 * n, (r1 + 1) * n
+    return flat[b + c1 + 1] - flat[a + c1 + 1] - flat[b + c0] + flat[a + c0]
 
 
 def _mesh_transform(pil, boxes: np.ndarray, quads: np.ndarray, *, base=None, public: bool = False):
