@@ -616,16 +616,17 @@ class Producer:
                     break
                 while job.feedback and job.feedback[0].pts_ns <= t_frame:
                     self._send(job.feedback.popleft())
-                frame = self._job_frame(job, t_frame, self._next_seq("frame"))
+                frame = self._job_frame(job, self._next_seq("frame"))
                 self._send(frame)
                 job.last_sent = frame
                 job.i_frame += 1
         return due
 
-    def _job_frame(self, job: _Job, t_frame: int, seq: int) -> Frame:
-        """The next frame of *job* as it goes out at *t_frame* (pts) with *seq*."""
-        frame = msgspec.structs.replace(job.frames[job.i_frame], stream=self.stream, utt=job.utt, seq=seq,
-                                        pts_ns=t_frame, wall_ns=self.wall_clock())
+    def _job_frame(self, job: _Job, seq: int) -> Frame:
+        """The next frame of *job* as it goes out, with *seq*."""
+        tmpl = job.frames[job.i_frame]
+        frame = msgspec.structs.replace(tmpl, stream=self.stream, utt=job.utt, seq=seq,
+                                        pts_ns=job.start_pts_ns + tmpl.t_ns, wall_ns=self.wall_clock())
         return self.behaviour.decorate(frame)
 
     def _idle_frame(self, seq: int) -> Frame:
@@ -786,8 +787,7 @@ class Producer:
                     warmup.append(clock() - woke)
                     woken += 1
                     if woken % 16 == 0:
-                        p90 = lambda d: sorted(d)[len(d) * 9 // 10]  # noqa: E731
-                        early = self._early_ns = min(_SPIN_MAX_NS, p90(oversleep) + p90(warmup) + _SPIN_MIN_NS)
+                        early = self._early_ns = min(_SPIN_MAX_NS, _p90(oversleep) + _p90(warmup) + _SPIN_MIN_NS)
             wake, mono = self._wake, time.monotonic_ns
             give_up = mono() + _SPIN_MAX_NS   # (real time: an injected clock need not advance)
             while clock() < due and not wake.is_set() and mono() < give_up:
@@ -809,7 +809,7 @@ class Producer:
             job, seq = self._current, self._seq["frame"]
             try:
                 if job is not None and job.i_frame < len(job.frames):
-                    pub.rehearse(self._job_frame(job, job.start_pts_ns + job.frames[job.i_frame].t_ns, seq))
+                    pub.rehearse(self._job_frame(job, seq))
                 elif job is None and self._idle_next_ns is not None:
                     pub.rehearse(self._idle_frame(seq))
             except ValueError:   # over the data limit: step() counts and logs it when it is due
@@ -868,6 +868,10 @@ class Producer:
         state = "closed" if self._closed else ("speaking" if self._current else "idle")
         return (f"<Producer stream={self.stream!r} pub={self.pub_endpoint} ctl={self.ctl_endpoint} "
                 f"fps={self.fps:g} {state} queue={len(self._queue)} dropped={self.dropped}>")
+
+
+def _p90(values: deque[int]) -> int:
+    return sorted(values)[len(values) * 9 // 10]
 
 
 def _opt(value: Any) -> Any:

@@ -182,18 +182,20 @@ class Publisher:
         payload = self._encode(msg)    # msgspec's encoder itself: one Python call less per message
         if len(payload) > MAX_DATA_MESSAGE:
             payload = self._enc.encode(msg)   # raises the size error (data messages' limit)
-        key = (type(msg), msg.stream)  # one dict lookup per message, not a topic build
-        t = self._topics.get(key)
-        if t is None:
-            t = self._topics[key] = self.topic_for(msg.stream, channel_of(msg))
+        t = self._topics.get((type(msg), msg.stream)) or self._topic_of(msg)  # one dict lookup a message
         return self.send_raw(t, payload)
 
+    def _topic_of(self, msg: Any) -> bytes:
+        """The topic of *msg*, remembered by (message type, stream) for ``send``."""
+        t = self._topics[(type(msg), msg.stream)] = self.topic_for(msg.stream, channel_of(msg))
+        return t
+
     def rehearse(self, msg: Any) -> None:
-        """Encode *msg* and look its topic up as ``send`` would, and send nothing: a paced
+        """Encode *msg* and look its topic up as ``send`` does, and send nothing: a paced
         sender runs this just before a due time so the code runs warm when it counts."""
-        self._enc.encode(msg)
+        self._encode(msg)
         if (type(msg), msg.stream) not in self._topics:
-            self._topics[(type(msg), msg.stream)] = self.topic_for(msg.stream, channel_of(msg))
+            self._topic_of(msg)
 
     def send_raw(self, topic_bytes: bytes, payload: bytes) -> bool:
         """Send pre-encoded bytes unchanged (replay); False when some subscriber missed it.
@@ -371,10 +373,15 @@ class SubscriberCore:
 
     def touch(self) -> int:
         """Note that a message arrived (resets the silence); returns the receive time in ns."""
+        self.received += 1
+        return self.heard_now()
+
+    def heard_now(self) -> int:
+        """The producer was heard now (resets the silence; ``touch`` without the count, for
+        a batch whose messages are counted one by one); returns the time in ns."""
         now = self._last_ns = self.clock()
         self.lost = False
         self.heard = True
-        self.received += 1
         return now
 
     def on_raw(self, parts: list[Any]) -> Any | None:
@@ -434,7 +441,6 @@ class SubscriberCore:
         hello after a reconnect goes through ``on_message``, so counting and errors are
         the same; seq gaps are counted by the same ``_sequence``.
         """
-        self.received += 1
         if len(payload) <= MAX_DATA_MESSAGE and not self._need_hello:
             try:
                 msg = decode_frame_fast(payload)
@@ -442,6 +448,7 @@ class SubscriberCore:
                 pass
             else:
                 if msg.stream == self.stream:
+                    self.received += 1
                     nxt = self._next_seq
                     if nxt.get("frame") == msg.seq:
                         nxt["frame"] = msg.seq + 1
@@ -449,8 +456,7 @@ class SubscriberCore:
                         self._sequence("frame", msg)   # a first frame, a gap, a jump
                     self._last_frame = msg
                     return msg
-        self.received -= 1   # on_message counts it (and says what is wrong with it)
-        return self.on_message(self._frame_topic, payload)
+        return self.on_message(self._frame_topic, payload)   # counts it, says what is wrong
 
     def _sequence(self, channel: str, msg: Any) -> bool:
         """Session and seq rules for a frame or audio chunk; False drops it.
@@ -709,9 +715,7 @@ class Subscriber:
             self._error = e
         finally:
             if got:   # the silence clock: once per batch (every message of it arrived by now)
-                core._last_ns = core.clock()
-                core.lost = False
-                core.heard = True
+                core.heard_now()
         return len(ready)
 
     def __iter__(self) -> Iterator[Any]:
