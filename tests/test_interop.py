@@ -12,7 +12,7 @@ from fapstream import wire
 from fapstream.phones import language
 from fapstream.wire import End, Frame, UtteranceMsg
 
-from tests.test_producer import Rig
+from tests.helpers import ProducerRig
 
 
 def request(**fields) -> bytes:
@@ -52,7 +52,7 @@ def test_unsupported_language_is_named():
 
 
 def test_producer_speaks_en_us_as_english_and_says_so(port):
-    r = Rig(port)
+    r = ProducerRig(port)
     try:
         reply = msgspec.msgpack.decode(r.p.handle(request(op="say", v=1.0, text="hello", lang="en-US")))
         assert reply["ok"] is True, reply
@@ -65,7 +65,7 @@ def test_producer_speaks_en_us_as_english_and_says_so(port):
 
 
 def test_status_during_a_cancel_still_names_the_utterance_until_its_end(port):
-    r = Rig(port)
+    r = ProducerRig(port)
     try:
         t0 = r.clock()
         ok = r.p.say("Dobrý den, já jsem mluvící hlava a umím česky.")
@@ -82,7 +82,7 @@ def test_status_during_a_cancel_still_names_the_utterance_until_its_end(port):
 
 
 def test_last_frame_has_no_phone_and_no_frame_follows_end(port):
-    r = Rig(port)
+    r = ProducerRig(port)
     try:
         ok = r.p.say("Ahoj")
         r.run_until(r.clock() + 3 * 10**9)

@@ -24,18 +24,15 @@ from fapstream.wire import (
 from tests.helpers import ManualClock, ProducerRig, tone
 
 
-Rig = ProducerRig
-
-
 @pytest.fixture
 def rig(port):
-    r = Rig(port)
+    r = ProducerRig(port)
     yield r
     r.close()
 
 
 def test_pacing_is_absolute_and_lead_ahead_despite_late_wakeups(port):
-    r = Rig(port, fps=60)
+    r = ProducerRig(port, fps=60)
     try:
         t0 = r.clock()
         ok = r.p.say("ahoj světe")
@@ -258,16 +255,10 @@ def test_control_socket_round_trip_and_oversize(port):
 
 
 def test_espeak_audio_goes_out_on_the_audio_channel_in_sync(port):
-    clock = ManualClock()
-    p = Producer(f"tcp://127.0.0.1:{port}", None, synthesize=synthesize, clock=clock, sleep=clock.sleep,
-                 engine="espeak")
-    r = Rig.__new__(Rig)
-    r.clock, r.p, r.log = clock, p, []
-    r.sub = Subscriber(p.pub_endpoint, stream="default", clock=clock)
+    r = ProducerRig(port, engine="espeak")
     try:
-        assert p.publisher.wait_for_subscriber(5000)
-        ok = p.say("Dobrý den")
-        r.run_until(clock() + 2 * 10**9)
+        ok = r.p.say("Dobrý den")
+        r.run_until(r.clock() + 2 * 10**9)
         anim = synthesize("Dobrý den", engine="espeak")
         audio = r.messages(Audio)
         # espeak-ng is not bit-exact between runs (a sample more or less), so compare the shape
