@@ -43,7 +43,7 @@ __all__ = ["Binding", "bind", "edge_graph", "weights_of", "SCHEMES"]
 
 log = logging.getLogger(__name__)
 SCHEMES = ("extended", "basic")
-_CACHE_VERSION = 7  # 7: jaw weights calibrated at JAW_OPEN_FAPU (700), not 716.8
+_CACHE_VERSION = 8  # 8: overlapping zones scaled by 1 - prod(1 - w_f w_o); 7: jaw at 700
 _LOWER_LIP_POINTS = ("2.3", "2.8", "2.9", "8.2", "8.7", "8.8")
 
 
@@ -238,8 +238,26 @@ def _zones(face: Face, mesh: str, curves: list[Curve], offsets: dict, samples_al
     cols = np.concatenate(cols)
     num = np.concatenate(num)
     wbs = np.concatenate(wbs)
-    den = np.bincount(rows, weights=wbs, minlength=N)
-    coef = np.divide(num, den[rows], out=np.zeros_like(num), where=den[rows] > 0)
+    if scheme == "extended":
+        # Where zones overlap, the blend of the curves' displacements (weights w_f w_b w_o) is
+        # scaled by A = 1 - prod_k (1 - w_f w_o)(D_k): 1 on any curve's imprint, w_f w_o
+        # where one zone reaches (as DESIGN 8.4), 0 at the zone edges. DESIGN 8.4's own
+        # division by sum w_b shrank a vertex near two curves moving alike: the ICT lip
+        # corner (outer-lip imprint, 3 mm from the inner-lip corner) moved 71 % of its FAP.
+        curve_id = np.concatenate(curve_id)
+        a = np.divide(num, wbs, out=np.zeros_like(num), where=wbs > 0)   # w_f w_o per entry
+        key = rows * len(curves) + curve_id
+        uk, inv = np.unique(key, return_inverse=True)
+        a_vc = np.zeros(len(uk))
+        np.maximum.at(a_vc, inv, a)              # per (vertex, curve): tie-shared entries once
+        log_q = np.bincount(uk // len(curves), weights=np.log1p(-np.minimum(a_vc, 1.0 - 1e-12)),
+                            minlength=N)
+        A = 1.0 - np.exp(log_q)
+        den = np.bincount(rows, weights=num, minlength=N)
+        coef = np.divide(A[rows] * num, den[rows], out=np.zeros_like(num), where=den[rows] > 0)
+    else:
+        den = np.bincount(rows, weights=wbs, minlength=N)
+        coef = np.divide(num, den[rows], out=np.zeros_like(num), where=den[rows] > 0)
     keep = coef > 0
     W = sp.csr_matrix((coef[keep].astype(np.float32), (rows[keep], cols[keep])), shape=(N, S_total),
                       dtype=np.float32)
