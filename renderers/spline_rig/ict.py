@@ -352,7 +352,7 @@ def import_ict(src: str | Path, dest: str | Path, *, progress=None) -> Path:
     # cheeks: beside and above the outer mouth corners; cheekbones below the outer eye corners
     for k, s in (("5.1", 1), ("5.2", -1)):
         c = P["8.3"] if s > 0 else P["8.4"]
-        fp[k] = ("skin", front_vertex(c[0] + s * 0.45 * abs(c[0]), c[1] + 0.006))
+        fp[k] = ("skin", front_vertex(c[0] + s * 0.8 * abs(c[0]), c[1] + 0.006))
     for k, e in (("5.3", "3.7"), ("5.4", "3.12")):
         fp[k] = ("skin", front_vertex(P[e][0] * 0.85, 0.5 * (P[e][1] + P["9.15"][1])))
     # ---- eyeballs: centre and radius by a sphere fit of the sclera; 3.5/3.6 the iris front pole
