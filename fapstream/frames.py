@@ -58,6 +58,11 @@ GAINS: tuple[tuple[str, int, float], ...] = (
     ("lip_width", 12, 40.0), ("lip_width", 13, 40.0),  # spread lifts the corners slightly
     ("lip_width", 59, 40.0), ("lip_width", 60, 40.0),
     ("protrusion", 16, 300.0), ("protrusion", 17, 300.0),
+    # rounding draws the corners in as the lips push forward (orbicularis oris): at /u/
+    # (lip_width -0.8, protrusion 0.8) the corners come in by 120 + 48 MW, a mouth ~0.7 of
+    # its rest width, where width alone left it at ~0.8 (issue 16's pixel check)
+    ("protrusion", 6, -60.0), ("protrusion", 7, -60.0),
+    ("protrusion", 53, -60.0), ("protrusion", 54, -60.0),
     # upper_lip raises the upper lip and, by as much, the lower one: lip_open stays the
     # total aperture whatever the other parameters do
     *(("upper_lip", f, -150.0 * w) for f, w in ((4, _MID), (8, _SIDE), (9, _SIDE),
