@@ -151,12 +151,6 @@ def test_fitted_table_residuals_are_as_documented(arkit, ict_rig):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason=(
-    "known, issue 16 note: the table was fitted on the speech of before the rest lip gap "
-    "(issue 17); a re-fit on today's speech moves mouthLowerDown from -517/-636 to -720/-774 "
-    "and is worse on today's speech (mouth RMS 1.89/1.84 mm vs the shipped table's 1.64/1.72), "
-    "so the better table ships and this reproducibility check fails until the fit method is "
-    "changed (fit mesh distance, not FAP values)"))
 def test_refit_reproduces_the_shipped_table():
     import subprocess
     import sys

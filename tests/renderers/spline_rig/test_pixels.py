@@ -77,18 +77,42 @@ def test_inner_mouth_area_a_over_e_over_i(mouth):
 def test_closed_lips_at_p_b_m(mouth, request):
     name, out = mouth
     if name == "default/rig":
-        request.applymarker(pytest.mark.xfail(strict=True, reason="default head: 15 px of interior at p "
-                                              "(240x180): lips touch but the corners gape (issue 16)"))
+        request.applymarker(pytest.mark.xfail(strict=True, reason=(
+            "default head: 9 px of interior at p (240x180), between the lm points and the corners "
+            "(x 151-158 and 88-90 of 240): the jaw's 0.1 opens them there and the lower-lip FAPs that "
+            "cancel its drag act on the lm/mid points only; 0 px with the jaw closed (issue 16, open)")))
     assert P.interior_px(out["p"][0]) <= 3, name
 
 
 def test_rounded_u_is_at_most_three_quarters_of_rest_width(mouth, request):
     name, out = mouth
-    request.applymarker(pytest.mark.xfail(strict=True, reason="measured /u/ / rest width: default 0.77, "
-                                          "ICT rig 0.82, ICT ARKit 1.0 (lip_width -1 maps to stretch -120 MW; "
-                                          "the fitted table gives pucker little weight) - issue 16, open"))
+    if name == "ict/arkit":
+        request.applymarker(pytest.mark.xfail(strict=True, reason=(
+            "cannot be met by ICT's own shapes: mouthPucker = mouthFunnel = 1 is 0.76 of the rest "
+            "width (test_ict_shapes_narrow_the_mouth_to_no_less_than_0_76), and the fitted table's "
+            "/u/ is 0.99 (issue 16 note)")))
     w_u, w_rest = P.mouth_width_px(out["u"][0]), P.mouth_width_px(out[None][0])
     assert w_u <= 0.75 * w_rest, (name, w_u, w_rest)
+
+
+def test_ict_shapes_narrow_the_mouth_to_no_less_than_0_76():
+    """Why the /u/ check cannot pass on ICT's ARKit path: the narrowest mouth its shapes make
+    within ARKit's 0..1 weights. Pucker and funnel are the shapes that draw the corners in;
+    both at 1 (more than any /u/ asks) leave the mouth 0.76 of its rest width at 240x180."""
+    from fapstream.renderers.spline_rig.sheet import driver_for
+    af = driver_for("ict", "arkit")
+    lv = P.LabelView(af, "mouth", SIZE)
+    try:
+        rest = P.mouth_width_px(lv.render(np.zeros(68)))
+        shapes = list(af.table.shapes)
+        w = np.zeros(len(shapes))
+        w[[shapes.index("mouthPucker"), shapes.index("mouthFunnel")]] = 1.0
+        posed = af.pose_weights(af.to_ict @ w)
+        af.deform = lambda _fap: posed          # this instance only: draw the shapes as they are
+        narrowest = P.mouth_width_px(lv.render(np.zeros(68))) / rest
+    finally:
+        lv.close()
+    assert 0.75 < narrowest < 0.8, narrowest
 
 
 def test_tongue_tip_visible_at_l(mouth):
