@@ -64,10 +64,21 @@ def contact_sheet(driver, *, cell=(256, 192), views=SHEET_VIEWS, phones=KEY_PHON
     img = Image.new("RGB", (body.shape[1] + 90, body.shape[0] + head + top), (32, 32, 36))
     img.paste(Image.fromarray(body), (90, head + top))
     d = ImageDraw.Draw(img)
+    font = _label_font()
     if title:
-        d.text((6, 4), title, fill=(235, 235, 235))
+        d.text((6, 4), title, fill=(235, 235, 235), font=font)
     for k, (label, _) in enumerate(phones):
-        d.text((90 + k * w + w // 2 - 4 * len(label), top + 3), label, fill=(235, 235, 235))
+        d.text((90 + k * w + w // 2 - 4 * len(label), top + 3), label, fill=(235, 235, 235), font=font)
     for r, view in enumerate(views):
-        d.text((6, top + head + r * h + h // 2 - 6), view, fill=(235, 235, 235))
+        d.text((6, top + head + r * h + h // 2 - 6), view, fill=(235, 235, 235), font=font)
     return np.asarray(img)
+
+
+def _label_font():
+    """DejaVu Sans (shipped with matplotlib): Pillow's default font has no 'š'."""
+    from PIL import ImageFont
+    try:
+        from matplotlib import font_manager
+        return ImageFont.truetype(font_manager.findfont("DejaVu Sans", fallback_to_default=True), 11)
+    except (ImportError, OSError, ValueError):
+        return ImageFont.load_default()
