@@ -28,7 +28,7 @@ content hash.
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -43,7 +43,7 @@ __all__ = ["Binding", "bind", "edge_graph", "weights_of", "SCHEMES"]
 
 log = logging.getLogger(__name__)
 SCHEMES = ("extended", "basic")
-_CACHE_VERSION = 8  # 8: overlapping zones scaled by 1 - prod(1 - w_f w_o); 7: jaw at 700
+_CACHE_VERSION = 8  # 8: overlapping zones scaled by 1 - prod(1 - w_f w_o), imprints kept; 7: jaw at 700
 _LOWER_LIP_POINTS = ("2.3", "2.8", "2.9", "8.2", "8.7", "8.8")
 
 
@@ -58,6 +58,7 @@ class Binding:
     zone: dict[str, dict[str, np.ndarray]]  # mesh -> curve -> vertex indices in its zone
     jaw_weight: np.ndarray              # (n_skin,) 0..1
     samples: np.ndarray                 # (S, 3) neutral sample positions
+    imprint: dict[str, np.ndarray] = field(default_factory=dict)  # curve -> (M,) imprint vertices
 
 
 def edge_graph(V: np.ndarray, F: np.ndarray):
@@ -142,7 +143,9 @@ def _imprint(V, graph, curve: Curve, P: np.ndarray, knot_v: list, samples: np.nd
             a, b = seg[s], (seg[s] + 1) % n
             g = [G[rows[i], cand[s]] for i in (a, b) if i in rows]
             if g:
-                score[s] += 0.02 * np.min(g, axis=0)
+                # summed over both knots: a knot the two lips share (a mouth corner) is as near
+                # to either lip's vertex, so only the segment's other knot tells the lips apart
+                score[s] += 0.02 * np.sum(g, axis=0)
     imp = cand[np.arange(M), np.argmin(score, axis=1)]
     # a sample on a control point imprints that point's own vertex
     for i, v in enumerate(knot_v):
@@ -162,12 +165,14 @@ def _zones(face: Face, mesh: str, curves: list[Curve], offsets: dict, samples_al
     graph = edge_graph(V, F)
     rows, cols, num, wbs, curve_id = [], [], [], [], []
     zone = {}
+    imprints = {}
     for ci, c in enumerate(curves):
         P = np.array([_points_of(face, p) for p in c.points])
         knot_v = [_vertex_of(face, p) for p in c.points]
         sl = offsets[c.name]
         S = samples_all[sl]
         imp = _imprint(V, graph, c, P, knot_v, S)
+        imprints[c.name] = np.asarray(imp, np.int64)
         d_imp = np.linalg.norm(V[imp] - S, axis=1)
         # a vertex claimed by several samples keeps the nearest one; exact ties (mirror-image
         # samples claiming a midline vertex) share it equally, so symmetry survives
@@ -233,7 +238,7 @@ def _zones(face: Face, mesh: str, curves: list[Curve], offsets: dict, samples_al
     N = len(V)
     S_total = len(samples_all)
     if not rows:
-        return sp.csr_matrix((N, S_total), dtype=np.float32), zone
+        return sp.csr_matrix((N, S_total), dtype=np.float32), zone, imprints
     rows = np.concatenate(rows)
     cols = np.concatenate(cols)
     num = np.concatenate(num)
@@ -262,7 +267,7 @@ def _zones(face: Face, mesh: str, curves: list[Curve], offsets: dict, samples_al
     W = sp.csr_matrix((coef[keep].astype(np.float32), (rows[keep], cols[keep])), shape=(N, S_total),
                       dtype=np.float32)
     W.sum_duplicates()
-    return W, zone
+    return W, zone, imprints
 
 
 def jaw_weights(face: Face, transfer: dict[str, float] | None = None) -> np.ndarray:
@@ -391,11 +396,12 @@ def bind(face: Face, scheme: str = "extended", cache_dir: str | Path | None = No
         start += Bc.shape[0]
     B = np.vstack(blocks) if blocks else np.zeros((0, len(names)))
     samples = np.vstack(S_pos) if S_pos else np.zeros((0, 3))
-    W, zone = {}, {}
+    W, zone, imprint = {}, {}, {}
     for mesh in face.meshes:
         cs = [c for c in face.curves if c.mesh == mesh]
         if cs:
-            W[mesh], zone[mesh] = _zones(face, mesh, cs, offsets, samples, scheme)
+            W[mesh], zone[mesh], imp = _zones(face, mesh, cs, offsets, samples, scheme)
+            imprint.update(imp)
     skin = face.jaw["skin"]
     transfer = {}
     if skin in W:
@@ -404,7 +410,7 @@ def bind(face: Face, scheme: str = "extended", cache_dir: str | Path | None = No
                     if face.fp_vertex.get(p, (None,))[0] == skin and rs[face.fp_vertex[p][1]] > 0}
     jw = jaw_weights(face, transfer)
     b = Binding(point_names=names, B=B, curve_slices=offsets, W=W, zone=zone, jaw_weight=jw,
-                samples=samples)
+                samples=samples, imprint=imprint)
     if cache_file is not None:
         try:
             _save_cache(cache_file, b)
@@ -423,6 +429,8 @@ def _save_cache(path: Path, b: Binding) -> None:
         arrs[f"W/{m}/shape"] = np.array(W.shape)
         for c, z in b.zone[m].items():
             arrs[f"Z/{m}/{c}"] = z
+    for c, imp in b.imprint.items():
+        arrs[f"I/{c}"] = imp
     tmp = path.with_suffix(".tmp.npz")
     np.savez(tmp, **arrs)
     tmp.replace(path)
@@ -431,7 +439,7 @@ def _save_cache(path: Path, b: Binding) -> None:
 def _load_cache(path: Path, face: Face) -> Binding:
     import scipy.sparse as sp
     z = np.load(path, allow_pickle=False)
-    W, zone = {}, {}
+    W, zone, imprint = {}, {}, {}
     for key in z.files:
         if key.startswith("W/") and key.endswith("/data"):
             m = key[2:-5]
@@ -440,6 +448,8 @@ def _load_cache(path: Path, face: Face) -> Binding:
         elif key.startswith("Z/"):
             _, m, c = key.split("/", 2)
             zone.setdefault(m, {})[c] = z[key]
+        elif key.startswith("I/"):
+            imprint[key[2:]] = z[key]
     slices = {str(k): slice(int(a), int(b)) for k, (a, b) in zip(z["slice_names"], z["slice_bounds"])}
     return Binding(point_names=[str(s) for s in z["names"]], B=z["B"], curve_slices=slices, W=W,
-                   zone=zone, jaw_weight=z["jaw"], samples=z["samples"])
+                   zone=zone, jaw_weight=z["jaw"], samples=z["samples"], imprint=imprint)

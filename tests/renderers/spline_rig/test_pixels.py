@@ -74,13 +74,8 @@ def test_inner_mouth_area_a_over_e_over_i(mouth):
     assert a > e > i > 0, (name, a, e, i)
 
 
-def test_closed_lips_at_p_b_m(mouth, request):
+def test_closed_lips_at_p_b_m(mouth):
     name, out = mouth
-    if name == "default/rig":
-        request.applymarker(pytest.mark.xfail(strict=True, reason=(
-            "default head: 9 px of interior at p (240x180), between the lm points and the corners "
-            "(x 151-158 and 88-90 of 240): the jaw's 0.1 opens them there and the lower-lip FAPs that "
-            "cancel its drag act on the lm/mid points only; 0 px with the jaw closed (issue 16, open)")))
     assert P.interior_px(out["p"][0]) <= 3, name
 
 

@@ -315,3 +315,27 @@ def test_unknown_scheme():
     from fapstream.errors import ConfigError
     with pytest.raises(ConfigError, match="unknown deformation scheme 'fancy'"):
         Rig(load_face(), scheme="fancy")
+
+
+@pytest.mark.parametrize("face", [None, "ict"])
+def test_inner_lip_samples_imprint_their_own_lip(face):
+    """On a closed mouth the inner-lip curve's upper and lower halves coincide; each half's
+    samples must imprint vertices of their own lip. Near the corners the default head's
+    upper-half samples imprinted lower-lip vertices (17-20 mm from the middle): the jaw
+    dragged them with no compensation, so the lips gaped there at p (issue 16). Which lip a
+    vertex is, is the jaw's say: the lower lip's vertices move with it more."""
+    from fapstream.renderers.spline_rig.splines import sample_parameters
+    r = Rig(load_face(face))
+    curve = next(c for c in r.face.curves if c.name == "inner_lip")
+    assert list(curve.points) == ["2.5", "2.7", "2.2", "2.6", "2.4", "2.8", "2.3", "2.9"]
+    imp = r.binding.imprint["inner_lip"]
+    S = r.binding.samples[r.binding.curve_slices["inner_lip"]]
+    P = np.array([r.face.feature_points[p] for p in curve.points])
+    _, seg = sample_parameters(P, True, curve.samples)
+    half_mw = 0.5 * abs(r.face.feature_points["2.4"][0] - r.face.feature_points["2.5"][0])
+    jw = r.binding.jaw_weight
+    up = np.flatnonzero((seg < 4) & (np.abs(S[:, 0]) < 0.9 * half_mw))
+    lo = np.flatnonzero(seg >= 4)
+    partner = lo[np.argmin(np.abs(S[up, 0][:, None] - S[lo, 0][None, :]), axis=1)]
+    bad = jw[imp[up]] > jw[imp[partner]]
+    assert not bad.any(), np.round(1000 * S[up[bad], 0], 1)
