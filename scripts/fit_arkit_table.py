@@ -106,7 +106,7 @@ def main(argv=None) -> int:
     print(f"wrote {TABLE} and {REPORT}")
     for lang, s in res.speech.items():
         print(f"  {lang}: mouth-region RMS (a) vs (b) {s['mouth_rms_mm']} mm "
-              f"(estimated table: {s['mouth_rms_mm_estimated_table']} mm) over {s['frames']} frames")
+              f"(the table it started from: {s['mouth_rms_mm_table_before']} mm) over {s['frames']} frames")
     return 0
 
 

@@ -321,7 +321,7 @@ def fit(arkit_face=None, *, speech: dict[str, np.ndarray] | None = None, speech_
             errs.append(_rms_mm(pa, pb, region) ** 2)
             errs0.append(_rms_mm(pa, pb0, region) ** 2)
         result.speech[lang] = {"frames": int(len(frames)), "mouth_rms_mm": round(float(np.sqrt(np.mean(errs))), 3),
-                               "mouth_rms_mm_estimated_table": round(float(np.sqrt(np.mean(errs0))), 3)}
+                               "mouth_rms_mm_table_before": round(float(np.sqrt(np.mean(errs0))), 3)}
     return result
 
 

@@ -137,7 +137,12 @@ def test_fitted_table_residuals_are_as_documented(arkit, ict_rig):
     from fapstream.renderers.spline_rig.arkit_fit import _moved, _moving_rows, _rms_mm
     from fapstream.schemas import __file__ as schemas_init  # noqa: F401  (the shipped package data)
     rep = json.loads((Path(schemas_init).parent / "mappings" / "arkit_fit.json").read_text())
-    assert rep["speech"]["cs"]["mouth_rms_mm"] < rep["speech"]["cs"]["mouth_rms_mm_estimated_table"]
+    for lang in ("cs", "en"):
+        sp = rep["speech"][lang]
+        # a fixed point: refitting from the shipped table changes the mouth RMS by < 2 %, and
+        # it stays far below the knowledge-set estimates' 5.45 / 5.56 mm (docs/faces.md)
+        assert sp["mouth_rms_mm"] <= 1.02 * sp["mouth_rms_mm_table_before"], lang
+        assert sp["mouth_rms_mm"] < 2.5, lang
     for n in (3, 19, 52):
         d = rep["per_fap"][str(n)]
         f = np.zeros(68)
