@@ -657,12 +657,19 @@ class Subscriber:
         deadline = None if timeout_ms is None else time.monotonic_ns() + timeout_ms * 1_000_000
         wait_ms = 0  # look at what is queued before judging silence: a backlog is not silence
         pending = core._pending
+        limit = _BATCH
         while True:
             if pending:
                 return pending.pop(0)
-            if self._drain():   # reads self._sock: re-created by _recover after a dropped connection
+            if self._drain(limit):   # reads self._sock: re-created by _recover after a dropped connection
                 return ready.popleft()
+            limit = _BATCH
             if wait_ms and self._wait(wait_ms):
+                # just woken: hand the first message over as soon as it is decoded, and leave
+                # the rest of a burst to the next call. After a sleep every line runs cold on
+                # this VM, and the recv that would find the queue empty (zmq.Again) cost
+                # ~55 us p50 of a frame's latency at 60 fps (docs/performance.md)
+                limit = 1
                 continue
             local = core.check_lost()
             if local is not None:
@@ -674,8 +681,8 @@ class Subscriber:
                     return None
                 wait_ms = min(wait_ms, -(-left_ns // 1_000_000))
 
-    def _drain(self) -> int:
-        """Receive and decode what is queued, up to ``_BATCH`` messages, without blocking.
+    def _drain(self, limit: int = _BATCH) -> int:
+        """Receive and decode what is queued, up to *limit* messages, without blocking.
 
         One tight loop instead of one ``recv`` round per message (measured in
         ``docs/performance.md``). Frames are not copied: a ``zmq.Frame`` says ``more``
@@ -691,7 +698,7 @@ class Subscriber:
         on_message, on_frame, frame_topic = core.on_message, core.on_frame, core._frame_topic
         got = 0
         try:
-            for _ in range(_BATCH):
+            for _ in range(limit):
                 try:
                     first = sock_recv(_NOBLOCK, copy=False)
                 except zmq.Again:
