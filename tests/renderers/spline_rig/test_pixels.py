@@ -83,17 +83,19 @@ def test_rounded_u_is_at_most_three_quarters_of_rest_width(mouth, request):
     name, out = mouth
     if name == "ict/arkit":
         request.applymarker(pytest.mark.xfail(strict=True, reason=(
-            "cannot be met by ICT's own shapes: mouthPucker = mouthFunnel = 1 is 0.76 of the rest "
-            "width (test_ict_shapes_narrow_the_mouth_to_no_less_than_0_76), and the fitted table's "
-            "/u/ is 0.99 (issue 16 note)")))
+            "ICT's own shapes: the fitted table's /u/ is 0.99 of the rest width (mouthPucker 0.13, funnel 0.09); "
+            "its rounding shapes both at full weight, at /u/'s jaw, are 0.76 "
+            "(test_ict_rounding_shapes_at_the_u_jaw_stay_above_three_quarters) - issue 16 note")))
     w_u, w_rest = P.mouth_width_px(out["u"][0]), P.mouth_width_px(out[None][0])
     assert w_u <= 0.75 * w_rest, (name, w_u, w_rest)
 
 
-def test_ict_shapes_narrow_the_mouth_to_no_less_than_0_76():
-    """Why the /u/ check cannot pass on ICT's ARKit path: the narrowest mouth its shapes make
-    within ARKit's 0..1 weights. Pucker and funnel are the shapes that draw the corners in;
-    both at 1 (more than any /u/ asks) leave the mouth 0.76 of its rest width at 240x180."""
+def test_ict_rounding_shapes_at_the_u_jaw_stay_above_three_quarters():
+    """Why the /u/ check fails on ICT's ARKit path: its rounding shapes, mouthPucker and
+    mouthFunnel, both at full weight (far more than any /u/ asks), with the jawOpen the fitted
+    table gives /u/ (0.06), leave the mouth 0.76 of its rest width at 240x180. Only with the
+    jaw opened as for /a/ (jawOpen 0.2, 0.74) or with shapes that are no /u/ (mouthLeft and
+    mouthRight together squeeze the lips sideways) does it go below 0.75."""
     from fapstream.renderers.spline_rig.sheet import driver_for
     af = driver_for("ict", "arkit")
     lv = P.LabelView(af, "mouth", SIZE)
@@ -102,6 +104,9 @@ def test_ict_shapes_narrow_the_mouth_to_no_less_than_0_76():
         shapes = list(af.table.shapes)
         w = np.zeros(len(shapes))
         w[[shapes.index("mouthPucker"), shapes.index("mouthFunnel")]] = 1.0
+        jaw = shapes.index("jawOpen")
+        w[jaw] = af.arkit_weights(phone_faps("u"))[jaw]
+        assert 0.0 < w[jaw] < 0.15
         posed = af.pose_weights(af.to_ict @ w)
         af.deform = lambda _fap: posed          # this instance only: draw the shapes as they are
         narrowest = P.mouth_width_px(lv.render(np.zeros(68))) / rest
