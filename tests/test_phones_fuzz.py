@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from fapstream.cli.cmd_inspect import interop_warnings
@@ -42,3 +43,12 @@ def test_interop_scan_returns_one_line_findings(tmp_path_factory, data):
     assert isinstance(found, list)
     for msg in found:
         assert "\n" not in msg and msg.startswith(f"{path}:"), msg
+
+
+@pytest.mark.parametrize("fps", ["inf", "-inf", "nan", "1e999"])
+def test_interop_scan_names_a_non_finite_rate(tmp_path, fps):
+    """Found by the fuzzer above: int(fps) of an 'inf' or 'nan' header rate raised."""
+    path = tmp_path / "f.fap"
+    path.write_bytes(SEED_FAP.replace(SEED_FAP.split(b"\n", 1)[0], f"2.1 hello {fps} 53".encode(), 1))
+    found = interop_warnings(str(path))
+    assert len(found) == 1 and f"fps {fps} is not a finite number" in found[0], found

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 import warnings
 
@@ -97,7 +98,10 @@ def interop_warnings(path: str) -> list[str]:
                     fps = float(tokens[-2]) if len(tokens) >= 4 else None
                 except ValueError:
                     fps = None
-                if fps is not None and not fps.is_integer():
+                if fps is not None and not math.isfinite(fps):
+                    out.append(f"{path}:{no}: fps {tokens[-2]} is not a finite number: no reader can "
+                               f"play it; write a real rate ('fapstream export --fps 25')")
+                elif fps is not None and not fps.is_integer():
                     out.append(f"{path}:{no}: fps {tokens[-2]} is not an integer: Xface truncates it to "
                                f"{int(fps)} and readers that scan an integer (Greta, visage) fail; "
                                f"write an integer rate ('fapstream export --fps {max(1, round(fps))}')")
