@@ -413,3 +413,16 @@ def test_listen_without_a_producer_counts_nothing_received():
     # it used to say "2 messages, 1 frames": its own lost event and neutral frame
     assert line.startswith("0 messages, 0 frames (0.0/s), dropped 0, malformed 0"), line
     assert ("lost: no message for" in r.stdout) == line.endswith(", LOST")
+
+
+def test_replay_stop_waits_for_the_send_in_progress():
+    """The count race behind a flaky 'fapstream replay: 0 records sent' (a fresh clone under
+    load): a signal that lands while a record is being sent stops the replay after its count."""
+    from fapstream.cli.cmd_replay import _Stop
+    stop = _Stop()
+    stop.sending = True
+    stop()                                   # mid-send: deferred, no exception here
+    with pytest.raises(KeyboardInterrupt):
+        stop.after_send()                    # ... but right after the record is counted
+    with pytest.raises(KeyboardInterrupt):
+        _Stop()()                            # between records: at once

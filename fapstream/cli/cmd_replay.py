@@ -71,22 +71,49 @@ def run(args: argparse.Namespace) -> int:
         _, records = read_log(args.file)
     from .helpers import on_signals
 
-    with on_signals(signals=(signal.SIGTERM,)):      # SIGTERM (kill, timeout(1)) stops like Ctrl-C
-        return _replay(args, records, speed)
+    stop = _Stop()
+    with on_signals(stop, signals=(signal.SIGINT, signal.SIGTERM)):   # Ctrl-C, kill, timeout(1)
+        return _replay(args, records, speed, stop)
 
 
-def _replay(args: argparse.Namespace, records, speed: float | None) -> int:
+class _Stop:
+    """The signal handler of a replay: it stops the replay with ``KeyboardInterrupt``, but never
+    between a record's send and its count (the count said 0 sent once while the first record
+    had reached a subscriber), so "N records sent" is what left."""
+
+    def __init__(self) -> None:
+        self.sending = False
+        self.pending = False
+
+    def __call__(self) -> None:
+        if self.sending:
+            self.pending = True
+        else:
+            raise KeyboardInterrupt
+
+    def after_send(self) -> None:
+        self.sending = False
+        if self.pending:
+            raise KeyboardInterrupt
+
+
+def _replay(args: argparse.Namespace, records, speed: float | None, stop: _Stop | None = None) -> int:
     from ..log import replay
     from ..transport import Publisher
 
+    stop = stop or _Stop()
     with Publisher(args.pub) as pub:
         if args.wait > 0:
             pub.wait_for_subscriber(int(args.wait * 1000))
         sent = [0]
 
         def send(topic: bytes, payload: bytes) -> None:
-            pub.send_raw(topic, payload)
-            sent[0] += 1
+            stop.sending = True
+            try:
+                pub.send_raw(topic, payload)
+                sent[0] += 1
+            finally:
+                stop.after_send()
 
         stopped = ""
         try:
