@@ -97,11 +97,10 @@ class _Stop:
             raise KeyboardInterrupt
 
 
-def _replay(args: argparse.Namespace, records, speed: float | None, stop: _Stop | None = None) -> int:
+def _replay(args: argparse.Namespace, records, speed: float | None, stop: _Stop) -> int:
     from ..log import replay
     from ..transport import Publisher
 
-    stop = stop or _Stop()
     with Publisher(args.pub) as pub:
         if args.wait > 0:
             pub.wait_for_subscriber(int(args.wait * 1000))

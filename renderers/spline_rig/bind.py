@@ -79,8 +79,9 @@ def edge_graph(V: np.ndarray, F: np.ndarray):
 def weights_of(curve: Curve, D: np.ndarray, scheme: str) -> tuple[np.ndarray, np.ndarray]:
     """(numerator, w_b) per vertex-curve entry at zone distances ``D``.
 
-    extended: numerator = w_f w_b w_o; basic (the seed's): w_b w_o. The caller
-    divides by the sum of w_b over the curves reaching the vertex.
+    extended: numerator = w_f w_b w_o; basic (the seed's): w_b w_o. For basic the caller
+    divides by the sum of w_b over the curves reaching the vertex; for extended it divides
+    by the sum of the numerators and scales by 1 - prod(1 - w_f w_o) (``_zones``).
     """
     r = curve.radius
     x = np.clip(D / r, 0.0, 1.0)

@@ -9,8 +9,8 @@ for a (68,) vector of FAP values (index = FAP - 1, in FAP units):
    (``tongue.blade`` ...) follow their FAP-driven neighbours by fixed weights;
    FAP 47 (tongue roll, AU) raises the tongue sides 6.3/6.4 by angle x half-width;
 2. curve samples move by ``dS = B @ dP`` (spline bases) and each mesh by
-   ``V + W @ dS`` (the extended scheme of DESIGN §8.4 with the falloff w_f, or
-   the seed's ``basic`` one);
+   ``V + W @ dS`` (the extended scheme of DESIGN §8.4 with the falloff w_f and
+   its overlap scaling, docs/faces.md §2.4, or the seed's ``basic`` one);
 3. the jaw (FAP 3 open as a rotation about the jaw pivot solved so FP 2.1
    moves down by exactly v x MNS, plus the forward slide that keeps 2.1 from
    moving back; FAP 14 thrust and FAP 15 shift as a translation) carries the lower
@@ -103,7 +103,8 @@ class Rig:
     Parameters
     ----------
     face : Face, a face folder path, or None for the default face.
-    scheme : "extended" (DESIGN §8.4, with the falloff w_f) or "basic" (the seed's).
+    scheme : "extended" (DESIGN §8.4, with the falloff w_f and its overlap scaling,
+        docs/faces.md §2.4) or "basic" (the seed's).
     cache_dir : folder for the binding cache (keyed by the face's content hash); None = no cache.
     """
 
