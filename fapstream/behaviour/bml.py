@@ -146,6 +146,8 @@ def parse_bml(text: str | bytes) -> BmlBlock:
     except xml.parsers.expat.ExpatError as e:
         raise BmlError(f"line {e.lineno}:{e.offset + 1}: malformed XML: "
                        f"{xml.parsers.expat.ErrorString(e.code)}") from None
+    except LookupError as e:   # the XML declaration names an encoding Python does not have
+        raise BmlError(f"line 1:1: malformed XML: the declaration's {e}") from None
     except RecursionError:
         raise BmlError("BML nests too deep") from None
     node = root[0]

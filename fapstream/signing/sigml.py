@@ -141,6 +141,8 @@ def _parse_xml(data: bytes | str, where: str) -> _El:
     except expat.ExpatError as e:
         raise FileFormatError(f"{e.lineno}:{e.offset + 1}: malformed XML: {expat.ErrorString(e.code)}",
                               path=where) from None
+    except LookupError as e:   # the XML declaration names an encoding Python does not have
+        raise FileFormatError(f"1:1: malformed XML: the declaration's {e}", path=where) from None
     if not root:
         raise FileFormatError("1:1: empty document", path=where)
     return root[0]

@@ -170,6 +170,12 @@ def test_bad_bml_one_line(xml, match):
     assert "\n" not in str(e.value)
 
 
+def test_an_unknown_declared_encoding_is_one_line_not_a_lookup_error():
+    """The twin of SiGML's fuzz finding: expat asks Python for the declared codec (LookupError)."""
+    with pytest.raises(BmlError, match=r"^line 1:1: malformed XML: the declaration's unknown encoding: u-tf-8$"):
+        parse_bml(f'<?xml version="1.0" encoding="u-tf-8"?><bml xmlns="{BML_NS}" id="b"/>'.encode())
+
+
 def test_entities_are_refused():
     laughs = ('<?xml version="1.0"?><!DOCTYPE bml [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;">]>'
               f'<bml xmlns="{BML_NS}" id="b"><speech id="s"><text>&b;</text></speech></bml>')

@@ -85,6 +85,12 @@ def test_malformed_sigml_gets_one_line_with_line_and_column(xml, message):
     assert "\n" not in str(e.value) and str(e.value).startswith("x.sigml: ")
 
 
+def test_an_unknown_declared_encoding_is_one_line_not_a_lookup_error():
+    """Found by the fuzzer below: expat asks Python for the declared codec, which raised LookupError."""
+    with pytest.raises(FileFormatError, match=r"1:1: malformed XML: the declaration's unknown encoding: u-tf-8"):
+        read_sigml(b'<?xml version="1.0" encoding="u-tf-8"?><sigml/>', path="x.sigml")
+
+
 @pytest.mark.parametrize("xml", [
     '<?xml version="1.0"?><!DOCTYPE lolz [<!ENTITY lol "lol"><!ENTITY lol2 "&lol;&lol;&lol;">]>'
     '<sigml>&lol2;</sigml>',
