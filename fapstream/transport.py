@@ -56,6 +56,10 @@ __all__ = ["Publisher", "Subscriber", "SubscriberCore", "load_key", "load_keypai
            "LOST_AFTER_NS", "neutral_frame", "read_message"]
 
 DEFAULT_HWM = 1000             # messages per subscriber pipe (~16 s at 60 fps): finite, never blocks
+# pyzmq's own send, under its Python-level wrapper (zmq.Socket.send adds routing_id/group
+# handling, which a PUB socket never uses): ~0.25 us less per part, measured in
+# docs/performance.md. A copying send: libzmq has the bytes before it returns.
+_zmq_send = zmq.backend.Socket.send
 _NOBLOCK = int(zmq.NOBLOCK)     # plain ints: enum members cost a call each time they are used
 _SNDMORE_NOBLOCK = int(zmq.SNDMORE | zmq.DONTWAIT)
 _BATCH = 64                    # messages a subscriber drains per receive burst (bounded memory)
@@ -63,6 +67,7 @@ _DRAIN_EVERY = 256             # read XPUB subscription notices every N sends (c
 _LOOK_NS = 1_000_000           # ... and look whether any wait at most once a millisecond
 _DRAIN_MAX = 64                # subscription notices per drain(): libzmq reads a peer only as fast as we
 #                                drain, so a flood is throttled by TCP instead of burning a core
+_SEND_BUF = 1024               # the send buffer's first size: a frame is ~600 bytes
 _SUB_RCVHWM = 16               # subscription notices queued per peer (see Publisher.__init__)
 _DRAIN_BUDGET_NS = 3_000_000   # ... and at most ~3 ms of work per drain() (~10 us each)
 # a subscription that can match some topic "<stream>/<channel>": a prefix of one
@@ -129,7 +134,8 @@ class Publisher:
         self._max_subscriptions = max_subscriptions
         self._applied: set[bytes] = set()
         self._enc = Encoder()
-        self._encode = msgspec.msgpack.Encoder().encode
+        self._encode_into = msgspec.msgpack.Encoder().encode_into
+        self._buf = bytearray(_SEND_BUF)
         self._topics: dict[tuple[Any, str], bytes] = {}  # (stream, channel) or (message type, stream)
         self._closed = True
         self._n_since_drain = 0
@@ -178,12 +184,18 @@ class Publisher:
         """Encode and send one wire message; False (and ``dropped`` += 1) if a subscriber missed it.
 
         The encoder refuses a message over the 64 KiB data limit (``ValueError``).
+        The message is encoded into one reused buffer (libzmq copies it on send), by
+        msgspec's encoder itself: no bytes object and one Python call less per message.
         """
-        payload = self._encode(msg)    # msgspec's encoder itself: one Python call less per message
-        if len(payload) > MAX_DATA_MESSAGE:
-            payload = self._enc.encode(msg)   # raises the size error (data messages' limit)
+        buf = self._buf
+        self._encode_into(msg, buf)
+        if len(buf) > MAX_DATA_MESSAGE:
+            self._buf = bytearray(_SEND_BUF)   # do not keep the oversized buffer
+            self._enc.encode(msg)   # raises the size error (data messages' limit)
         t = self._topics.get((type(msg), msg.stream)) or self._topic_of(msg)  # one dict lookup a message
-        return self.send_raw(t, payload)
+        if self._closed:
+            raise TransportError("publisher is closed")
+        return self._send_parts(t, buf)
 
     def _topic_of(self, msg: Any) -> bytes:
         """The topic of *msg*, remembered by (message type, stream) for ``send``."""
@@ -193,7 +205,7 @@ class Publisher:
     def rehearse(self, msg: Any) -> None:
         """Encode *msg* and look its topic up as ``send`` does, and send nothing: a paced
         sender runs this just before a due time so the code runs warm when it counts."""
-        self._encode(msg)
+        self._encode_into(msg, self._buf)
         if (type(msg), msg.stream) not in self._topics:
             self._topic_of(msg)
 
@@ -213,6 +225,10 @@ class Publisher:
             raise TransportError("publisher is closed")
         if len(payload) > MAX_DATA_MESSAGE:  # a subscriber would drop its connection over it
             raise ValueError(f"payload of {len(payload)} bytes exceeds the {MAX_DATA_MESSAGE}-byte data limit")
+        return self._send_parts(topic_bytes, payload)
+
+    def _send_parts(self, topic_bytes: bytes, payload: bytes | bytearray) -> bool:
+        """``send_raw`` once its checks passed: the two parts, with the look for notices."""
         sock = self._sock
         # a look for notices costs a zmq call (~1 us, a quarter of a send): at most one
         # every _LOOK_NS (a subscription that arrived earlier is applied before this send),
@@ -226,17 +242,17 @@ class Publisher:
                 self.drain()
         complete = True
         try:
-            sock.send(topic_bytes, _SNDMORE_NOBLOCK)
+            _zmq_send(sock, topic_bytes, _SNDMORE_NOBLOCK)
         except zmq.Again:
             self.dropped += 1
             complete = False
             sock.setsockopt(zmq.XPUB_NODROP, 0)
             try:
-                sock.send(topic_bytes, _SNDMORE_NOBLOCK)  # cannot block: full pipes are skipped
+                _zmq_send(sock, topic_bytes, _SNDMORE_NOBLOCK)  # cannot block: full pipes are skipped
             finally:
                 sock.setsockopt(zmq.XPUB_NODROP, 1)
         # the first frame passed the HWM check: libzmq keeps a multipart message whole
-        sock.send(payload, _NOBLOCK)
+        _zmq_send(sock, payload, _NOBLOCK)
         self.sent += 1
         self._n_since_drain += 1
         return complete
@@ -433,31 +449,6 @@ class SubscriberCore:
             self._last_frame = msg
         return msg
 
-    def on_frame(self, payload: bytes | memoryview) -> Any | None:
-        """``on_message`` for a payload on this stream's frame topic, minus what the caller
-        does once per batch (``touch``'s clock and flags): the drain loop's fast path.
-
-        A payload the fast decoder refuses, another stream's name in it, or a wait for a
-        hello after a reconnect goes through ``on_message``, so counting and errors are
-        the same; seq gaps are counted by the same ``_sequence``.
-        """
-        if len(payload) <= MAX_DATA_MESSAGE and not self._need_hello:
-            try:
-                msg = decode_frame_fast(payload)
-            except FAST_DECODE_ERRORS:
-                pass
-            else:
-                if msg.stream == self.stream:
-                    self.received += 1
-                    nxt = self._next_seq
-                    if nxt.get("frame") == msg.seq:
-                        nxt["frame"] = msg.seq + 1
-                    else:
-                        self._sequence("frame", msg)   # a first frame, a gap, a jump
-                    self._last_frame = msg
-                    return msg
-        return self.on_message(self._frame_topic, payload)   # counts it, says what is wrong
-
     def _sequence(self, channel: str, msg: Any) -> bool:
         """Session and seq rules for a frame or audio chunk; False drops it.
 
@@ -563,6 +554,7 @@ class Subscriber:
         self._ctx = context or zmq.Context.instance()
         self._sock_args = (endpoint, stream, channels, curve_server_key, max_msg_size, curve_key)
         self._sock = _make_sub(self._ctx, zmq.Socket, *self._sock_args)
+        self._fits = 0 <= max_msg_size <= MAX_DATA_MESSAGE
         self._watch()
         self._closed = False
 
@@ -690,13 +682,26 @@ class Subscriber:
         decoded (and a malformed one counted) here, before ``recv`` returns any of
         them. Returns how many are ready; in strict mode a ``DecodeError`` waits in
         ``_error`` until the messages before it are returned.
+
+        A frame on this stream's frame topic takes the fast path written out in the
+        loop: the receive decoder, the stream comparison and the seq rule, with the
+        counts and the silence clock kept once per batch. A payload the fast decoder
+        refuses, another stream's name in it, or a wait for a hello after a reconnect
+        goes through ``SubscriberCore.on_message``, so counting and errors are the same
+        (``tests/test_transport_receive.py``); gaps are counted by the same ``_sequence``.
         """
         ready = self._ready
-        sock = self._sock
-        sock_recv = sock.recv
+        sock_recv = self._sock.recv
         core = self._core
-        on_message, on_frame, frame_topic = core.on_message, core.on_frame, core._frame_topic
-        got = 0
+        frame_topic, stream, next_seq = core._frame_topic, core.stream, core._next_seq
+        fits = self._fits   # the socket's size limit already keeps payloads within the decoder's
+        # the fast path's state in locals, written back to the core before anything else
+        # runs (the general path, the end of the batch): the frame seq expected next, the
+        # last frame, whether frames wait for a hello, and the fast path's receive count
+        expect = next_seq.get("frame")
+        need_hello = core._need_hello
+        last = None
+        got = slow = 0
         try:
             for _ in range(limit):
                 try:
@@ -704,16 +709,40 @@ class Subscriber:
                 except zmq.Again:
                     break
                 got += 1
+                second = None
                 if first.more:
                     second = sock_recv(copy=False)  # the parts of a message arrive together
-                    if second.more:
-                        msg = read_message(sock, core, first, second)
-                    else:
-                        raw_topic = first.bytes
-                        msg = (on_frame(second.buffer) if raw_topic == frame_topic
-                               else on_message(raw_topic, second.buffer))
-                else:
+                    if (not second.more and not need_hello and first.bytes == frame_topic
+                            and (fits or len(second) <= MAX_DATA_MESSAGE)):
+                        try:
+                            msg = decode_frame_fast(second)   # (a zmq.Frame is a buffer)
+                        except FAST_DECODE_ERRORS:
+                            pass
+                        else:
+                            if msg.stream == stream:
+                                seq = msg.seq
+                                if seq != expect:   # a first frame, a gap, a jump
+                                    if expect is not None:
+                                        next_seq["frame"] = expect
+                                    core._sequence("frame", msg)
+                                expect = seq + 1
+                                last = msg
+                                ready.append(msg)
+                                continue
+                # the general path: counts the message itself and says what is wrong with it
+                slow += 1
+                if expect is not None:
+                    next_seq["frame"] = expect
+                if last is not None:
+                    core._last_frame, last = last, None
+                if second is None:
                     msg = core.on_raw([first.bytes])
+                elif second.more:
+                    msg = read_message(self._sock, core, first, second)
+                else:
+                    msg = core.on_message(first.bytes, second.buffer)
+                expect = next_seq.get("frame")
+                need_hello = core._need_hello
                 if msg is not None:
                     ready.append(msg)
         except DecodeError as e:  # strict mode only
@@ -721,7 +750,12 @@ class Subscriber:
                 raise
             self._error = e
         finally:
+            if expect is not None:
+                next_seq["frame"] = expect
+            if last is not None:
+                core._last_frame = last
             if got:   # the silence clock: once per batch (every message of it arrived by now)
+                core.received += got - slow
                 core.heard_now()
         return len(ready)
 

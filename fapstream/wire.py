@@ -251,8 +251,10 @@ class _ReceivedFrame(Frame, tag="frame"):
     artic: _FiniteFloatList | msgspec.UnsetType = msgspec.UNSET
 
     def __post_init__(self) -> None:
+        # Frame's structural checks, written for speed (a slice compare, not a method call;
+        # a byte > 15 has one of bits 4-7 set): this runs on every received frame
         vis, expr = self.viseme, self.expression
-        if (not self.fap.startswith(_ZERO8) or self.mask[8] & 0xF0 or vis[0] > VISEME_MAX
+        if (self.fap[:8] != _ZERO8 or self.mask[8] > 15 or vis[0] > VISEME_MAX
                 or vis[1] > VISEME_MAX or expr[0] > EXPRESSION_MAX or expr[2] > EXPRESSION_MAX):
             self._refuse()
 
