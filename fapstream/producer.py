@@ -95,13 +95,36 @@ log = logging.getLogger(__name__)
 _MAX_WAIT_NS = 50_000_000      # never wait longer than this, so stop() is noticed quickly
 _SPIN_MIN_NS = 50_000          # the sender wakes this much earlier than it needs to warm up, spins the rest
 _SPIN_MAX_NS = 1_000_000       # ... and at most this long before it: the spin holds the GIL
+_READY_SLACK_NS = 200_000      # a frame built for its due time goes out as built up to this late
+
+
+class _StateLock:
+    """The producer's state lock (reentrant), counting how often a thread other than the
+    one that built the next frame ahead of time took it (``Producer._prewarm``). That
+    frame is sent as built only when no other thread held the lock since: no request
+    can have changed what it shows."""
+
+    __slots__ = ("_lock", "builder", "others")
+
+    def __init__(self) -> None:
+        self._lock = threading.RLock()
+        self.builder = 0     # the thread ident of the last _prewarm
+        self.others = 0
+
+    def __enter__(self) -> None:
+        self._lock.acquire()
+        if threading.get_ident() != self.builder:
+            self.others += 1
+
+    def __exit__(self, *exc: Any) -> None:
+        self._lock.release()
 _HELLO_MIN_GAP_NS = 100_000_000  # a new subscription brings a hello at once, at most this often
 # queue accounting: a frame template costs about this many bytes in memory (a msgspec
 # Struct with its fap/mask bytes and lists, measured ~1 KB with tongue/artic values)
 _FRAME_BYTES = 1024
 
 
-@dataclass
+@dataclass(eq=False)   # a job is itself: equal only to itself (the queue, _send_built's key)
 class _Job:
     """One synthesized utterance waiting for or in playback."""
 
@@ -186,11 +209,14 @@ class Producer:
         self._queue_bytes = 0       # queued + current jobs (MAX_QUEUE_BYTES)
         # threads (run() in real time): the sender owns the data socket; the control thread
         # hands it messages through _outbox. _lock guards the queue and playback state.
-        self._lock = threading.RLock()
+        self._lock = _StateLock()
         self._outbox: deque[Any] = deque()
         self._wake = threading.Event()
         self._sender: threading.Thread | None = None
         self._prewarmed = False  # the sender drained the publisher just before a due time
+        # ... and built and encoded the next frame: (key, frame, topic, payload, lock count, due)
+        self._built: tuple[Any, ...] | None = None
+        self.sent_ahead = 0      # frames sent as _prewarm built them (the rest built when due)
         # what the sender learns of its wake-ups (_sender_loop): it starts by waking half
         # the most early, then adapts
         self._oversleep: deque[int] = deque([_SPIN_MAX_NS // 4] * 8, maxlen=64)
@@ -616,24 +642,41 @@ class Producer:
                     break
                 while job.feedback and job.feedback[0].pts_ns <= t_frame:
                     self._send(job.feedback.popleft())
-                frame = self._job_frame(job, self._next_seq("frame"))
-                self._send(frame)
+                seq = self._next_seq("frame")
+                frame = self._send_built((job, job.i_frame, seq), now)
+                if frame is None:
+                    frame = self._job_frame(job, seq)
+                    self._send(frame)
                 job.last_sent = frame
                 job.i_frame += 1
         return due
 
-    def _job_frame(self, job: _Job, seq: int) -> Frame:
+    def _job_frame(self, job: _Job, seq: int, wall_ns: int | None = None) -> Frame:
         """The next frame of *job* as it goes out, with *seq*."""
         tmpl = job.frames[job.i_frame]
         frame = msgspec.structs.replace(tmpl, stream=self.stream, utt=job.utt, seq=seq,
-                                        pts_ns=job.start_pts_ns + tmpl.t_ns, wall_ns=self.wall_clock())
+                                        pts_ns=job.start_pts_ns + tmpl.t_ns,
+                                        wall_ns=self.wall_clock() if wall_ns is None else wall_ns)
         return self.behaviour.decorate(frame)
 
-    def _idle_frame(self, seq: int) -> Frame:
+    def _idle_frame(self, seq: int, wall_ns: int | None = None) -> Frame:
         pts = self._idle_next_ns
         assert pts is not None
         return self.behaviour.idle_frame(pts_ns=pts, seq=seq, t_ns=pts - self._idle_t0_ns,
-                                         wall_ns=self.wall_clock())
+                                         wall_ns=self.wall_clock() if wall_ns is None else wall_ns)
+
+    def _send_built(self, key: tuple[Any, ...], now: int) -> Frame | None:
+        """Send the frame ``_prewarm`` built ahead of its due time, if it is the one due now
+        (same *key*: job, index and seq, or the idle frame's pts and seq), no other thread
+        took the lock since (no request changed the state), and it is due now (its
+        ``wall_ns`` was set for its due time); returns it, or None when it must be built."""
+        built, self._built = self._built, None
+        if (built is None or built[0] != key or built[4] != self._lock.others
+                or now - built[5] > _READY_SLACK_NS or threading.get_ident() != self._lock.builder):
+            return None
+        self.publisher.send_prepared(built[2], built[3])
+        self.sent_ahead += 1
+        return built[1]
 
     def _between_utterances(self, now: int) -> int:
         """The sender's hook for frames between utterances: called on every tick while
@@ -646,7 +689,9 @@ class Producer:
         horizon = now + self.lead_ns
         period = self.frame_period_ns
         while self._idle_next_ns < horizon:
-            self._send(self._idle_frame(self._next_seq("frame")))
+            seq = self._next_seq("frame")
+            if self._send_built((self._idle_next_ns, self._idle_t0_ns, seq), now) is None:
+                self._send(self._idle_frame(seq))
             self._idle_next_ns += period
         return self._idle_next_ns - self.lead_ns
 
@@ -795,25 +840,42 @@ class Producer:
 
     def _prewarm(self) -> None:
         """Just before a due time: read the subscription notices and the socket's state now,
-        so the zmq calls at the due time run warm. The first zmq call after a sleep of one
-        frame period costs ~110 us on this VM against ~6 us warm (measured in
-        ``docs/performance.md``); paid here, it is off every frame's latency."""
+        and build and encode the next frame, so that at the due time the frame goes out at
+        once (``_send_built``) and the zmq calls run warm. The first zmq call after a sleep
+        of one frame period costs ~110 us on this VM against ~6 us warm, and building the
+        frame after a sleep ~30 us (measured in ``docs/performance.md``); paid here, both
+        are off every frame's latency. Building a frame has no side effects: a frame that
+        is not sent as built (a request came, or it is late) is built again when due."""
         with self._lock:
             pub = self.publisher
             if pub.closed:
                 return
+            self._lock.builder = threading.get_ident()
             pub.drain()
             self._prewarmed = True
-            # and build and encode the next frame once without sending it: the same code
-            # then runs warm when it is due (building a frame has no side effects)
             job, seq = self._current, self._seq["frame"]
+            self._built = None
             try:
                 if job is not None and job.i_frame < len(job.frames):
-                    pub.rehearse(self._job_frame(job, seq))
+                    due = job.start_pts_ns + job.frames[job.i_frame].t_ns - self.lead_ns
+                    key: tuple[Any, ...] = (job, job.i_frame, seq)
+                    frame = self._job_frame(job, seq, self._wall_at(due))
                 elif job is None and self._idle_next_ns is not None:
-                    pub.rehearse(self._idle_frame(seq))
+                    due = self._idle_next_ns - self.lead_ns
+                    key = (self._idle_next_ns, self._idle_t0_ns, seq)
+                    frame = self._idle_frame(seq, self._wall_at(due))
+                else:
+                    return
+                topic, payload = pub.prepare(frame)
             except ValueError:   # over the data limit: step() counts and logs it when it is due
-                pass
+                return
+            self._built = (key, frame, topic, payload, self._lock.others, due)
+
+    def _wall_at(self, due_ns: int) -> int:
+        """The wall clock (ns) at *due_ns* on the producer's clock: a frame built ahead says
+        when it is sent (``wall_ns``, "at send")."""
+        now = self.clock()
+        return self.wall_clock() + max(0, due_ns - now)
 
     def _stop_sender(self) -> None:
         sender = self._sender

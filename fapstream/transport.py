@@ -202,12 +202,18 @@ class Publisher:
         t = self._topics[(type(msg), msg.stream)] = self.topic_for(msg.stream, channel_of(msg))
         return t
 
-    def rehearse(self, msg: Any) -> None:
-        """Encode *msg* and look its topic up as ``send`` does, and send nothing: a paced
-        sender runs this just before a due time so the code runs warm when it counts."""
-        self._encode_into(msg, self._buf)
-        if (type(msg), msg.stream) not in self._topics:
-            self._topic_of(msg)
+    def prepare(self, msg: Any) -> tuple[bytes, bytes]:
+        """``(topic, payload)`` of *msg* as ``send`` would send it, sending nothing: a paced
+        sender encodes the next frame ahead of its due time and sends it then with
+        ``send_prepared``. Refuses a message over the data limit (``ValueError``)."""
+        payload = self._enc.encode(msg)
+        return self._topics.get((type(msg), msg.stream)) or self._topic_of(msg), payload
+
+    def send_prepared(self, topic_bytes: bytes, payload: bytes) -> bool:
+        """Send what ``prepare`` returned (its checks are done); as ``send``."""
+        if self._closed:
+            raise TransportError("publisher is closed")
+        return self._send_parts(topic_bytes, payload)
 
     def send_raw(self, topic_bytes: bytes, payload: bytes) -> bool:
         """Send pre-encoded bytes unchanged (replay); False when some subscriber missed it.

@@ -333,8 +333,9 @@ def test_threaded_run_until_returns_open_and_stop_shuts_down(port):
 @pytest.mark.parametrize("idle", [False, True])
 def test_the_senders_warm_up_before_a_due_time_changes_nothing_sent(ports, idle):
     # the threaded sender calls _prewarm just before each due time: it drains the
-    # subscription notices and builds and encodes the next frame without sending it
-    # (issue 18). On a manual clock, with and without those calls, the frames are the same.
+    # subscription notices and builds and encodes the next frame, which then goes out as
+    # built at its due time (issue 18). On a manual clock, with and without those calls,
+    # the frames are the same (but for wall_ns: a frame built ahead says its due time's).
     def frames(port, warm):
         r = ProducerRig(port, idle=idle, seed=3)
         try:
@@ -357,3 +358,45 @@ def test_the_senders_warm_up_before_a_due_time_changes_nothing_sent(ports, idle)
     plain, warmed = frames(ports[0], False), frames(ports[1], True)
     assert len(plain) > 20
     assert warmed == plain
+
+
+@pytest.mark.parametrize("request_between", [False, True])
+def test_a_frame_built_ahead_is_sent_as_built_only_if_no_request_came_between(ports, request_between):
+    # _prewarm builds the next frame before its due time; a request on another thread
+    # (here a cancel, whose fade-out changes the very next frame without changing which
+    # frame is next) must make the sender build it again. The frames equal those of a
+    # producer that never builds ahead, and the built one went out only when nothing came.
+    import threading
+
+    def frames(port, warm):
+        r = ProducerRig(port, seed=3)
+        try:
+            ok = r.p.say("Dobrý den, jak se máš?")
+            cancel_at = r.clock() + 10**9
+            end = r.clock() + 3 * 10**9
+            cancelled = False
+            while r.clock() < end:
+                due = r.p.step()
+                r._collect()
+                nxt = min(max(due, r.clock() + 1), end)
+                if warm:
+                    r.clock.now_ns = max(r.clock(), nxt - 200_000)
+                    r.p._prewarm()
+                if request_between and not cancelled and r.clock() >= cancel_at:
+                    t = threading.Thread(target=r.p.cancel, args=(ok.utt,))
+                    t.start()
+                    t.join()
+                    cancelled = True
+                r.clock.now_ns = nxt
+            r.p.step()
+            r._collect()
+            return [(f.seq, f.utt, f.pts_ns, f.fap, f.mask) for f in r.messages(Frame)], r.p.sent_ahead, cancelled
+        finally:
+            r.close()
+
+    (plain, ahead0, _), (warmed, ahead, cancelled) = frames(ports[0], False), frames(ports[1], True)
+    assert cancelled == request_between
+    assert len(plain) > 20 and ahead0 == 0
+    assert warmed == plain
+    # every frame but the first went out as built, except the one the cancel came before
+    assert ahead == len(warmed) - 1 - request_between
