@@ -327,12 +327,15 @@ def _lat_sub(endpoint, stop_after, ready, out, raw, lead_ns):
         s.setsockopt(zmq.SUBSCRIBE, b"default/")
         s.connect(endpoint)
         ready.set()
+        between = []   # the same messages, from the clock read between the two sends
         while len(lat) < stop_after:
             if not s.poll(10_000):
                 break
             _, payload = s.recv_multipart()
             now = time.monotonic_ns()
             lat.append(now - int.from_bytes(payload[:8], "little"))
+            between.append(now - int.from_bytes(payload[8:16], "little"))
+        gaps = between   # (raw runs have no seq gaps: this slot carries the second clock)
         s.close(0)
         ctx.term()
     elif raw == "producer":  # raw pyzmq on the Producer's stream: frames' pts_ns, no fapstream
@@ -392,17 +395,24 @@ def latency(frames: int, repeats: int) -> None:
     # the target row: raw paced and Producer -> Subscriber take turns, and each round's
     # ratio is taken against its own raw run (the VM's latency drifts by a third over
     # minutes: a baseline measured once, first, would carry that drift into the ratio)
-    raw_p50, ours_p50, ratios = [], [], []
+    raw_p50, between_p50, ours_p50, ratios, ratios_between = [], [], [], [], []
     for _ in range(repeats):
-        raw_p50.append(med(_raw_latency_run(frames, fps)))
+        lat_raw, lat_between = _raw_latency_run(frames, fps)
+        raw_p50.append(med(lat_raw))
+        between_p50.append(med(lat_between))
         ours_p50.append(pct(_our_latency_run(frames, fps, lead_ns, 1)[0], 50))
         ratios.append(ours_p50[-1] / raw_p50[-1])
+        ratios_between.append(ours_p50[-1] / between_p50[-1])
     raw, ratio = med(raw_p50), med(ratios)
-    print(f"  raw pyzmq paced at 60/s (baseline): p50 {raw / 1e3:.0f} us; Producer -> Subscriber: p50 "
-          f"{med(ours_p50) / 1e3:.0f} us; ratio {ratio:.2f} (median of {repeats} same-round ratios, "
-          f"rounds {min(ratios):.2f}-{max(ratios):.2f})")
+    print(f"  raw pyzmq paced at 60/s (baseline, clock read before its sends): p50 {raw / 1e3:.0f} us; "
+          f"Producer -> Subscriber: p50 {med(ours_p50) / 1e3:.0f} us; ratio {ratio:.2f} (median of "
+          f"{repeats} same-round ratios, rounds {min(ratios):.2f}-{max(ratios):.2f})")
+    print(f"  the same raw messages from the clock read between the two sends (the baseline before "
+          f"2026-12-25): p50 {med(between_p50) / 1e3:.0f} us; ratio {med(ratios_between):.2f}")
     row("latency p50 at 60 fps, 1 subscriber", f"{raw / 1e3:.0f} us raw pyzmq paced",
         f"{med(ours_p50) / 1e3:.0f} us", ratio, "<= 1.2", ratio <= 1.2)
+    row("  same, raw clock read between its two sends", f"{med(between_p50) / 1e3:.0f} us raw, old clock",
+        f"{med(ours_p50) / 1e3:.0f} us", med(ratios_between), "-", None)
     # where the difference lies: the same Producer read by a raw pyzmq SUB (no fapstream
     # receive path) against our Subscriber, the two runs taking turns
     prod_raw, prod_ours = [], []
@@ -445,13 +455,18 @@ def _raw_latency_run(frames, fps):
         target = t0 + int(k * period)
         while (left := target - time.monotonic_ns()) > 0:
             time.sleep(left / 1e9)
+        # the clock starts where it does for the Producer (its due time): before the message's
+        # first send, and after the wake-up (time.sleep oversleeps). Until 2026-12-25 it was
+        # read between the two sends, which left the first send (~60 us cold, after a sleep)
+        # out of the baseline; that clock is still carried and reported beside it.
+        stamp = time.monotonic_ns().to_bytes(8, "little")
         s.send(TOPIC, zmq.SNDMORE)
-        s.send(time.monotonic_ns().to_bytes(8, "little") + pad)
-    lat, _, _ = out.get()
+        s.send(stamp + time.monotonic_ns().to_bytes(8, "little") + pad[8:])
+    lat, between, _ = out.get()
     p.join()
     s.close(0)
     ctx.term()
-    return lat[10:]
+    return lat[10:], between[10:]
 
 
 def _our_latency_run(frames, fps, lead_ns, n_subs, raw=False):
