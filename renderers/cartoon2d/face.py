@@ -733,6 +733,7 @@ class CartoonFace:
         self._lab = self._L0.copy()
         self._A = np.zeros((len(self.triangles), 3, 2))
         self._pil_image = None  # the picture as a Pillow image, made by the first head turn
+        self._VT = self.vertices[self.triangles]   # each triangle's corners in the picture
         self._flat_sat: tuple[np.ndarray, np.ndarray] | None = None  # see _flat_source
         self._A_identity = np.zeros((len(self.triangles), 3, 2))
         self._A_identity[:, 0, 0] = self._A_identity[:, 1, 1] = 1.0
@@ -988,11 +989,8 @@ class CartoonFace:
         h, w = self.shape
         T = self.triangles
         Q = pos[T]
-        Qh = np.concatenate([Q, np.ones((len(T), 3, 1))], axis=2)  # (T, 3, 3) rows [x y 1]
-        ok = np.abs(np.linalg.det(Qh)) > 1e-12
         A = self._A
-        A[:] = self._A_identity
-        A[ok] = np.linalg.solve(Qh[ok], self.vertices[T][ok])  # [x y 1] @ A = source
+        _affine_maps(Q, self._VT, A, self._A_identity)  # [x y 1] @ A = source
         g = TURN_TILE_PX
         xn = np.minimum(np.arange(-(-w // g) + 1) * g, w).astype(np.float64)
         yn = np.minimum(np.arange(-(-h // g) + 1) * g, h).astype(np.float64)
@@ -1114,11 +1112,12 @@ class CartoonFace:
         nty, ntx = need.shape
         need = need.copy()
         # a mouth-hole triangle can be smaller than a tile: every tile its box reaches
-        for tri in Q[self.hole]:
-            j0, i0 = (int(max(0, np.floor(tri[:, k].min()) // g)) for k in (0, 1))
-            j1 = int(min(ntx - 1, np.floor(tri[:, 0].max()) // g))
-            i1 = int(min(nty - 1, np.floor(tri[:, 1].max()) // g))
-            need[i0:i1 + 1, j0:j1 + 1] = True
+        Qh = Q[self.hole]
+        lo = np.maximum(0, np.floor(Qh.min(axis=1)) // g).astype(np.int64)   # (n, 2): x, y
+        hi = (np.floor(Qh.max(axis=1)) // g).astype(np.int64)
+        for j0, i0, j1, i1 in np.concatenate([lo, hi], axis=1).tolist():
+            if i1 >= i0 and j1 >= j0:   # (a triangle wholly off the picture reaches no tile)
+                need[i0:min(nty - 1, i1) + 1, j0:min(ntx - 1, j1) + 1] = True
         # the triangles speech moved, where they are now, that reach those tiles
         tq = np.floor(Q[mt] / g).astype(np.int64)   # (m, 3, 2) tile of each corner
         tj0, ti0 = np.clip(tq.min(axis=1), 0, None).T
@@ -1340,6 +1339,26 @@ class CartoonFace:
         rot = np.stack([c * d[:, 0] - s * d[:, 1], s * d[:, 0] + c * d[:, 1]], axis=1) + self._pivot + shift
         wgt = self._head_vw if weights is None else weights
         return pos + wgt[:, None] * (rot - pos)
+
+
+def _affine_maps(Q: np.ndarray, S: np.ndarray, out: np.ndarray, identity: np.ndarray) -> None:
+    """Per triangle the affine map taking its corners *Q* (T, 3, 2) to *S*: ``out[t]`` (3, 2)
+    with ``[x y 1] @ out[t]`` = the image of (x, y); degenerate triangles get *identity*.
+    Cramer's rule written out (the cofactors of the rows ``[x y 1]``): a tenth of what
+    ``np.linalg.det`` and ``solve`` cost on the ~800 small systems of a frame."""
+    x0, y0, x1, y1, x2, y2 = Q[:, 0, 0], Q[:, 0, 1], Q[:, 1, 0], Q[:, 1, 1], Q[:, 2, 0], Q[:, 2, 1]
+    c00, c10, c20 = y1 - y2, y2 - y0, y0 - y1                               # the x column
+    c01, c11, c21 = x2 - x1, x0 - x2, x1 - x0                               # the y column
+    c02, c12, c22 = x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0  # the 1 column
+    det = x0 * c00 + y0 * c01 + c02
+    ok = np.abs(det) > 1e-12
+    inv = np.divide(1.0, det, out=np.zeros_like(det), where=ok)[:, None]
+    s0, s1, s2 = S[:, 0], S[:, 1], S[:, 2]
+    out[:, 0] = (c00[:, None] * s0 + c10[:, None] * s1 + c20[:, None] * s2) * inv
+    out[:, 1] = (c01[:, None] * s0 + c11[:, None] * s1 + c21[:, None] * s2) * inv
+    out[:, 2] = (c02[:, None] * s0 + c12[:, None] * s1 + c22[:, None] * s2) * inv
+    if not ok.all():
+        out[~ok] = identity[~ok]
 
 
 def _summed_area(a: np.ndarray) -> np.ndarray:
