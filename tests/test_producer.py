@@ -330,32 +330,40 @@ def test_threaded_run_until_returns_open_and_stop_shuts_down(port):
         p.close()
 
 
+def _frames_with_warm_ups(port, text, seconds, warm, between=None, **rig_kw):
+    """Speak *text* for *seconds* on a manual clock, the frames' (seq, utt, pts, fap, mask),
+    and the producer's ``sent_ahead``. With *warm*, ``_prewarm`` runs 0.2 ms before every
+    due time, as the threaded sender calls it; *between(rig)* then runs before the clock
+    reaches the due time."""
+    r = ProducerRig(port, **rig_kw)
+    try:
+        r.p.say(text)
+        end = r.clock() + int(seconds * 1e9)
+        while r.clock() < end:
+            due = r.p.step()
+            r._collect()
+            nxt = min(max(due, r.clock() + 1), end)
+            if warm:
+                r.clock.now_ns = max(r.clock(), nxt - 200_000)
+                r.p._prewarm()
+            if between is not None:
+                between(r)
+            r.clock.now_ns = nxt
+        r.p.step()
+        r._collect()
+        return [(f.seq, f.utt, f.pts_ns, f.fap, f.mask) for f in r.messages(Frame)], r.p.sent_ahead
+    finally:
+        r.close()
+
+
 @pytest.mark.parametrize("idle", [False, True])
 def test_the_senders_warm_up_before_a_due_time_changes_nothing_sent(ports, idle):
     # the threaded sender calls _prewarm just before each due time: it drains the
     # subscription notices and builds and encodes the next frame, which then goes out as
     # built at its due time (issue 18). On a manual clock, with and without those calls,
     # the frames are the same (but for wall_ns: a frame built ahead says its due time's).
-    def frames(port, warm):
-        r = ProducerRig(port, idle=idle, seed=3)
-        try:
-            r.p.say("Dobrý den.")
-            end = r.clock() + 2 * 10**9
-            while r.clock() < end:
-                due = r.p.step()
-                r._collect()
-                nxt = min(max(due, r.clock() + 1), end)
-                if warm:
-                    r.clock.now_ns = max(r.clock(), nxt - 200_000)
-                    r.p._prewarm()
-                r.clock.now_ns = nxt
-            r.p.step()
-            r._collect()
-            return [(f.seq, f.utt, f.pts_ns, f.fap, f.mask) for f in r.messages(Frame)]
-        finally:
-            r.close()
-
-    plain, warmed = frames(ports[0], False), frames(ports[1], True)
+    (plain, _), (warmed, _) = (_frames_with_warm_ups(port, "Dobrý den.", 2, warm, idle=idle, seed=3)
+                               for port, warm in ((ports[0], False), (ports[1], True)))
     assert len(plain) > 20
     assert warmed == plain
 
@@ -369,30 +377,17 @@ def test_a_frame_built_ahead_is_sent_as_built_only_if_no_request_came_between(po
     import threading
 
     def frames(port, warm):
-        r = ProducerRig(port, seed=3)
-        try:
-            ok = r.p.say("Dobrý den, jak se máš?")
-            cancel_at = r.clock() + 10**9
-            end = r.clock() + 3 * 10**9
-            cancelled = False
-            while r.clock() < end:
-                due = r.p.step()
-                r._collect()
-                nxt = min(max(due, r.clock() + 1), end)
-                if warm:
-                    r.clock.now_ns = max(r.clock(), nxt - 200_000)
-                    r.p._prewarm()
-                if request_between and not cancelled and r.clock() >= cancel_at:
-                    t = threading.Thread(target=r.p.cancel, args=(ok.utt,))
-                    t.start()
-                    t.join()
-                    cancelled = True
-                r.clock.now_ns = nxt
-            r.p.step()
-            r._collect()
-            return [(f.seq, f.utt, f.pts_ns, f.fap, f.mask) for f in r.messages(Frame)], r.p.sent_ahead, cancelled
-        finally:
-            r.close()
+        ticks = []
+
+        def cancel_once(r):   # at the 25th due time (a second in at 25 fps), from another thread
+            ticks.append(1)
+            if request_between and len(ticks) == 25:
+                t = threading.Thread(target=r.p.cancel)
+                t.start()
+                t.join()
+
+        got, ahead = _frames_with_warm_ups(port, "Dobrý den, jak se máš?", 3, warm, cancel_once, seed=3)
+        return got, ahead, request_between and len(ticks) >= 25
 
     (plain, ahead0, _), (warmed, ahead, cancelled) = frames(ports[0], False), frames(ports[1], True)
     assert cancelled == request_between
