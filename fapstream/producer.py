@@ -96,6 +96,10 @@ _MAX_WAIT_NS = 50_000_000      # never wait longer than this, so stop() is notic
 _SPIN_MIN_NS = 50_000          # the sender wakes this much earlier than it needs to warm up, spins the rest
 _SPIN_MAX_NS = 1_000_000       # ... and at most this long before it: the spin holds the GIL
 _READY_SLACK_NS = 200_000      # a frame built for its due time goes out as built up to this late
+_HELLO_MIN_GAP_NS = 100_000_000  # a new subscription brings a hello at once, at most this often
+# queue accounting: a frame template costs about this many bytes in memory (a msgspec
+# Struct with its fap/mask bytes and lists, measured ~1 KB with tongue/artic values)
+_FRAME_BYTES = 1024
 
 
 class _StateLock:
@@ -118,10 +122,6 @@ class _StateLock:
 
     def __exit__(self, *exc: Any) -> None:
         self._lock.release()
-_HELLO_MIN_GAP_NS = 100_000_000  # a new subscription brings a hello at once, at most this often
-# queue accounting: a frame template costs about this many bytes in memory (a msgspec
-# Struct with its fap/mask bytes and lists, measured ~1 KB with tongue/artic values)
-_FRAME_BYTES = 1024
 
 
 @dataclass(eq=False)   # a job is itself: equal only to itself (the queue, _send_built's key)
