@@ -1155,19 +1155,16 @@ class CartoonFace:
                                  + np.arange(total)]
         lab = self._lab
         lab[region] = self._L0[region]
-        # hole triangles first (self.triangles is ordered hole-first), lips win
-        rasterize(pos[self.triangles[mt]], mt.astype(np.int32), self.shape, lab)
-        t = lab[region]
-        # affine maps output -> picture for the moving, non-degenerate triangles
         Q = pos[self.triangles[mt]]
-        S = self.vertices[self.triangles[mt]]
-        Qh = np.concatenate([Q, np.ones((len(mt), 3, 1))], axis=2)  # (T, 3, 3) rows [x y 1]
-        det = np.linalg.det(Qh)
-        ok = np.abs(det) > 1e-12
+        # hole triangles first (self.triangles is ordered hole-first), lips win
+        rasterize(Q, mt.astype(np.int32), self.shape, lab)
+        t = lab[region]
+        # affine maps output -> picture for the moving triangles (degenerate ones: identity)
+        maps = np.empty((len(mt), 3, 2))
+        _affine_maps(Q, self._VT[mt], maps, self._A_identity[mt])  # [x y 1] @ A = source
         A = self._A
         A[:] = self._A_identity
-        if np.any(ok):
-            A[mt[ok]] = np.linalg.solve(Qh[ok], S[ok])  # [x y 1] @ A = source
+        A[mt] = maps
         self._sample_into(out, region, t, self._pxf[region], self._pyf[region], pos, f)
 
     def _sample_into(self, out: np.ndarray, region: np.ndarray, t: np.ndarray, px: np.ndarray,
